@@ -1,0 +1,60 @@
+# Every target that CI or the README names is defined here; CI runs `make lint test`.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+.DELETE_ON_ERROR:
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+KERNEL := glider
+NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
+# An inherited backend (e.g. MPLBACKEND=Agg) must not decide how notebooks draw.
+unexport MPLBACKEND
+
+.PHONY: help setup test test-unit test-notebooks notebooks lab lint report clean
+
+help: ## List the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
+
+$(STAMP): environment.txt
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r environment.txt
+	$(BIN)/python -m ipykernel install --sys-prefix --name $(KERNEL) --display-name "Python (glider)"
+	touch $@
+
+setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel
+
+test: test-unit test-notebooks ## Unit tests, then nbval over the stored notebook outputs
+
+test-unit: $(STAMP) ## pytest over tests/
+	$(BIN)/python -m pytest
+
+test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output compared)
+ifeq ($(NOTEBOOKS),)
+	@echo "test-notebooks: notebooks/ holds no notebook yet; nothing to compare"
+else
+	$(BIN)/python -m pytest --nbval --nbval-current-env -p no:cacheprovider $(NOTEBOOKS)
+endif
+
+notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)
+	@for nb in $(NOTEBOOKS); do \
+	  echo "== $$nb"; \
+	  $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks -k $(KERNEL) --progress-bar || exit 1; \
+	  $(BIN)/python tests/notebook_tools.py normalize "$$nb" || exit 1; \
+	done
+
+lab: $(STAMP) ## Start JupyterLab on notebooks/
+	$(BIN)/jupyter lab --notebook-dir=notebooks
+
+lint: $(STAMP) ## ruff over the helper, the tests and the notebooks
+	$(BIN)/ruff check glider_helpers.py tests notebooks
+
+report: $(STAMP) ## Execute and render the whole study into build/report/ (not wired yet)
+	@echo "make report: not wired yet (a later issue builds it); run 'make notebooks' meanwhile" >&2
+	@exit 1
+
+clean: ## Remove build/ and caches (keeps .venv)
+	rm -rf build .pytest_cache .ruff_cache
+	find . -name __pycache__ -type d -prune -not -path './$(VENV)/*' -exec rm -rf {} +

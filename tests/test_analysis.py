@@ -1,0 +1,70 @@
+"""Peaks, periods, angle wrapping and plot helpers."""
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+import glider_helpers as gh
+
+
+def test_parabola_refinement_finds_the_vertex_of_a_parabola():
+    t = np.arange(0.0, 10.0, 0.5)
+    V = 50.0 - (t - 3.3) ** 2
+    flight = gh.Flight(t, V, 0 * t, 0 * t, 0 * t, "ok", "", gh.Glider(), 50.0, 0.0, 10.0, 0.5,
+                       "euler")
+    peaks = gh.velocity_peaks(flight)
+    assert peaks.t == pytest.approx([3.3], rel=1e-12)
+    assert peaks.V == pytest.approx([50.0], rel=1e-12)
+    assert gh.velocity_peaks(flight, refine=False).t == pytest.approx([3.5])
+
+
+def test_refined_peaks_converge_to_the_reference(glider):
+    ref = gh.velocity_peaks(gh.reference(glider, 5.0, -0.2, 70.0))
+    euler = gh.velocity_peaks(gh.simulate(glider, 5.0, -0.2, 70.0, 1 / 1024))
+    rk4 = gh.velocity_peaks(gh.simulate(glider, 5.0, -0.2, 70.0, 1 / 16, "rk4"))
+    assert rk4.t[:3] == pytest.approx(ref.t[:3], abs=1e-4)
+    assert rk4.V[:3] == pytest.approx(ref.V[:3], abs=1e-4)
+    assert euler.t[:3] == pytest.approx(ref.t[:3], abs=0.05)
+
+
+def test_reference_peak_is_where_dV_dt_vanishes(glider):
+    flight = gh.reference(glider, 5.0, -0.2, 70.0)
+    for t_peak in gh.velocity_peaks(flight).t:
+        V, theta = flight.dense(t_peak)[:2]
+        assert gh.rhs(glider, V, theta)[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_period_of_a_small_disturbance_is_the_phugoid_period(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    flight = gh.reference(glider, V_eq * 1.001, theta_eq, 200.0)
+    assert gh.oscillation_period(flight) == pytest.approx(gh.phugoid_period(glider), rel=1e-4)
+
+
+def test_period_needs_two_peaks(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    with pytest.raises(ValueError, match="at least two speed peaks"):
+        gh.oscillation_period(gh.simulate(glider, V_eq, theta_eq, 10.0, 0.5))
+
+
+@pytest.mark.parametrize(
+    ("angle", "wrapped"),
+    [(0.0, 0.0), (math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi / 2, -math.pi / 2),
+     (-7.0, -7.0 + 2 * math.pi), (2 * math.pi, 0.0)],
+)
+def test_wrap_angle(angle, wrapped):
+    assert gh.wrap_angle(angle) == pytest.approx(wrapped, abs=1e-12)
+
+
+def test_plot_helpers_label_axes_and_return_them(glider):
+    flight = gh.simulate(glider, 30.0, -0.1, 50.0, 0.25)
+    for draw in (gh.plot_trajectory, gh.plot_phase, gh.plot_time_series):
+        fig, ax = plt.subplots()
+        assert draw(flight, ax=ax) is ax
+        assert "(m" in ax.get_xlabel() or "(s)" in ax.get_xlabel()
+        assert "(" in ax.get_ylabel()
+        plt.close(fig)
+    ax = gh.plot_time_series(flight, "theta")
+    assert ax.get_ylabel() == "flight-path angle θ (rad)"
+    plt.close(ax.figure)

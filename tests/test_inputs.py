@@ -1,0 +1,88 @@
+"""Bad input raises a ValueError naming the parameter and the accepted range."""
+
+import math
+
+import numpy as np
+import pytest
+
+import glider_helpers as gh
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "expected"),
+    [
+        ("m", 0.0, "m must be > 0 kg"),
+        ("m", -390.0, "m must be > 0 kg"),
+        ("g", 0.0, "g must be > 0 m/s"),
+        ("CD", -0.01, "CD must be >= 0 kg/m"),
+        ("CL", 0.0, "CL must be > 0 kg/m"),
+        ("CD", math.nan, "CD must be a finite number"),
+        ("CL", math.inf, "CL must be a finite number"),
+        ("CD", "abc", "CD must be a number"),
+        ("CD", "0.04", "not the string '0.04'.*-p CD 0.04"),
+        ("m", None, "m must be a number"),
+        ("CL", [1.48], "CL must be a number"),
+        ("CL", True, "CL must be a number"),
+    ],
+)
+def test_bad_glider_parameters(field, value, expected):
+    with pytest.raises(ValueError, match=expected):
+        gh.Glider(**{field: value})
+
+
+GOOD = dict(V0=30.0, theta0=-0.1, t_end=10.0, dt=0.1)
+
+
+@pytest.mark.parametrize(
+    ("changes", "expected"),
+    [
+        (dict(dt=0.0), "dt must be > 0 s"),
+        (dict(dt=-0.1), "dt must be > 0 s"),
+        (dict(dt=20.0), r"dt must be in \(0, t_end\]"),
+        (dict(t_end=0.0), "t_end must be > 0 s"),
+        (dict(t_end=-5.0), "t_end must be > 0 s"),
+        (dict(V0=0.0), "V0 must be > 0 m/s"),
+        (dict(V0=-3.0), "V0 must be > 0 m/s"),
+        (dict(V0=math.nan), "V0 must be a finite number"),
+        (dict(theta0=math.inf), "theta0 must be a finite number"),
+        (dict(V0="30"), "V0 must be a number .*not the string"),
+        (dict(theta0=None), "theta0 must be a number"),
+        (dict(dt="fast"), "dt must be a number"),
+        (dict(V0=np.array([30.0, -1.0])), r"V0\[1\] must be > 0 m/s"),
+        (dict(V0=np.array([30.0, 20.0]), theta0=np.array([0.1, 0.2, 0.3])),
+         "equal length"),
+        (dict(method="leapfrog"), "method must be one of"),
+        (dict(t_end=1e6, dt=1e-4), r"would need .* GiB"),
+        (dict(sample_every=0), "sample_every must be >= 1"),
+        (dict(sample_every=2.5), "sample_every must be a whole number"),
+    ],
+)
+def test_bad_simulation_inputs(glider, changes, expected):
+    with pytest.raises(ValueError, match=expected):
+        gh.simulate(glider, **{**GOOD, **changes})
+
+
+@pytest.mark.parametrize(
+    ("changes", "expected"),
+    [
+        (dict(V0=0.0), "V0 must be > 0 m/s"),
+        (dict(t_end=-1.0), "t_end must be > 0 s"),
+        (dict(rtol=0.0), "rtol must be > 0"),
+        (dict(theta0="x"), "theta0 must be a number"),
+    ],
+)
+def test_bad_reference_inputs(glider, changes, expected):
+    args = {"V0": 30.0, "theta0": -0.1, "t_end": 10.0, **changes}
+    with pytest.raises(ValueError, match=expected):
+        gh.reference(glider, **args)
+
+
+def test_numpy_scalars_are_numbers(glider):
+    flight = gh.simulate(glider, np.float64(30.0), np.float32(-0.1), np.int64(1), 0.5)
+    assert flight.status == "ok"
+    assert gh.Glider(CD=np.float64(0.04)).CD == 0.04
+
+
+def test_glider_is_frozen(glider):
+    with pytest.raises(AttributeError):
+        glider.CD = 1.0

@@ -1,0 +1,156 @@
+"""Fixed-step integrators against independent facts and the converged reference."""
+
+import math
+
+import numpy as np
+import pytest
+
+import glider_helpers as gh
+
+
+def specific_energy(flight, g):
+    return 0.5 * np.asarray(flight.V) ** 2 + g * np.asarray(flight.y)
+
+
+def test_energy_is_conserved_without_drag():
+    glider = gh.Glider(CD=0.0)
+    flight = gh.simulate(glider, 30.0, -0.1, 600.0, 1 / 64, "rk4")
+    energy = specific_energy(flight, glider.g)
+    assert flight.status == "ok"
+    assert np.max(np.abs(energy / energy[0] - 1)) < 1e-6
+
+
+def test_energy_decreases_at_every_step_with_drag(glider):
+    flight = gh.simulate(glider, 30.0, -0.1, 600.0, 1 / 64, "rk4")
+    assert np.all(np.diff(specific_energy(flight, glider.g)) < 0)
+
+
+@pytest.mark.parametrize(("method", "order"), [("euler", 1), ("rk4", 4)])
+def test_observed_order_of_convergence(glider, method, order):
+    # One component (V [m/s]) at one time, from three nested steps.
+    coarse = 1 / 32 if method == "euler" else 1 / 4
+    V_end = [gh.simulate(glider, 30.0, -0.1, 50.0, coarse / 2**k, method).V[-1] for k in range(3)]
+    assert gh.observed_order(*V_end) == pytest.approx(order, abs=0.15)
+
+
+def test_report_section_4_5_velocity_peaks_on_the_grid(glider):
+    flight = gh.simulate(glider, 5.0, -0.2, 70.0, 1 / 64)
+    peaks = gh.velocity_peaks(flight, refine=False)
+    assert peaks.t[:3] == pytest.approx([11.546875, 34.953125, 58.265625], abs=1e-12)
+    assert np.round(peaks.V[:3], 7) == pytest.approx([82.9064880, 78.2344283, 74.2331653],
+                                                     abs=1e-12)
+
+
+def test_rk4_agrees_with_reference_on_x_2000(glider, flight_4_4_reference):
+    rk4 = gh.simulate(glider, 5.0, -0.2, 2000.0, 0.25, "rk4")
+    assert flight_4_4_reference.status == "ok"
+    assert abs(rk4.x[-1] - flight_4_4_reference.x[-1]) < 1.0
+
+
+def test_reference_is_converged(glider, flight_4_4_reference):
+    looser = gh.reference(glider, 5.0, -0.2, 2000.0, rtol=1e-10, atol=1e-10)
+    assert looser.final == pytest.approx(flight_4_4_reference.final, rel=1e-7)
+
+
+def test_reference_dense_output_and_grid(glider, flight_4_4_reference):
+    sampled = gh.reference(glider, 5.0, -0.2, 2000.0, dt=1.0)
+    assert sampled.t == pytest.approx(np.arange(2001.0))
+    assert sampled.final == pytest.approx(flight_4_4_reference.final, rel=1e-9)
+    assert flight_4_4_reference.dense(1000.0) == pytest.approx(
+        [sampled.V[1000], sampled.theta[1000], sampled.x[1000], sampled.y[1000]], rel=1e-9)
+
+
+def test_euler_takes_round_t_end_over_dt_steps(glider):
+    flight = gh.simulate(glider, 30.0, -0.1, 1.0, 0.3)
+    assert flight.steps == 3
+    assert flight.t == pytest.approx([0.0, 0.3, 0.6, 0.9])
+
+
+def test_euler_step_is_the_report_update(glider):
+    flight = gh.simulate(glider, 30.0, -0.1, 0.5, 0.5)
+    dV, dtheta, dx, dy = gh.rhs(glider, 30.0, -0.1)
+    assert [flight.V[1], flight.theta[1], flight.x[1], flight.y[1]] == pytest.approx(
+        [30.0 + 0.5 * dV, -0.1 + 0.5 * dtheta, 0.5 * dx, 0.5 * dy], rel=1e-15)
+
+
+def test_steady_glide_stays_put(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    flight = gh.simulate(glider, V_eq, theta_eq, 100.0, 0.5, "rk4")
+    assert np.ptp(flight.V) < 1e-9
+    assert flight.x[-1] == pytest.approx(V_eq * math.cos(theta_eq) * 100.0, rel=1e-12)
+
+
+def test_sampling_keeps_every_kth_step_and_the_last(glider):
+    full = gh.simulate(glider, 30.0, -0.1, 10.0, 0.1, "rk4")
+    sampled = gh.simulate(glider, 30.0, -0.1, 10.0, 0.1, "rk4", sample_every=30)
+    assert sampled.t == pytest.approx([0.0, 3.0, 6.0, 9.0, 10.0])
+    assert sampled.x == pytest.approx(full.x[[0, 30, 60, 90, 100]], rel=1e-15)
+    ends = gh.simulate(glider, 30.0, -0.1, 10.0, 0.1, "rk4", sample_every=None)
+    assert ends.t == pytest.approx([0.0, 10.0])
+    assert ends.final == pytest.approx(full.final, rel=1e-15)
+
+
+# A slow vertical climb: the exact path comes within ~1e-3 m/s of zero speed.
+CLIMB = (2.0, math.pi / 2)
+
+
+@pytest.mark.parametrize("method", ["euler", "rk4"])
+def test_slow_vertical_climb_stalls_with_a_message(glider, method):
+    flight = gh.simulate(glider, *CLIMB, 10.0, 1 / 64, method)
+    assert flight.status == "stalled"
+    assert flight.t[-1] == pytest.approx(0.2, abs=0.02)
+    assert "stalled at t = " in flight.message
+    assert "smaller dt" in flight.message
+    for values in (flight.V, flight.theta, flight.x, flight.y):
+        assert np.isfinite(values).all()
+    assert (flight.V > 0).all()
+
+
+def test_reference_flies_the_climb_through(glider):
+    flight = gh.reference(glider, *CLIMB, 10.0)
+    assert flight.status == "ok"
+    assert 0 < flight.V.min() < 5e-3
+    assert flight.theta[-1] > math.pi / 2  # it looped over the top, backwards
+
+
+def test_reference_stalls_when_speed_reaches_zero_within_its_tolerance(glider):
+    # Straight up at 1 cm/s the path turns only at V ~ 1e-12 m/s: below what
+    # atol = 1e-9 resolves, so the speed event fires as V hits zero at V0/g.
+    flight = gh.reference(glider, 0.01, math.pi / 2, 1.0, rtol=1e-6, atol=1e-9)
+    assert flight.status == "stalled"
+    assert flight.t[-1] == pytest.approx(0.01 / glider.g, rel=1e-6)
+    assert flight.V.min() >= 0.0
+    assert "the speed reaches zero" in flight.message
+
+
+def test_non_finite_state_is_diverged():
+    glider = gh.Glider(CD=0.0, CL=1e-3, m=1e-3)
+    flight = gh.simulate(glider, 1e200, 0.0, 10.0, 1.0)
+    assert flight.status == "diverged"
+    assert np.isfinite(flight.V).all()
+    assert "diverged at t = " in flight.message
+
+
+@pytest.mark.parametrize("method", ["euler", "rk4"])
+@pytest.mark.parametrize("sample_every", [1, 7, None])
+def test_batch_equals_separate_runs(glider, method, sample_every):
+    starts = [(5.0, -0.2), CLIMB, (30.0, 0.1), (40.0, -math.pi / 4)]
+    V0, theta0 = (np.array(column) for column in zip(*starts, strict=True))
+    batch = gh.simulate(glider, V0, theta0, 20.0, 1 / 64, method, sample_every=sample_every)
+    assert list(batch.status) == ["ok", "stalled", "ok", "ok"]
+    assert batch.V.shape == (batch.t.size, 4)
+    for index, (V_start, theta_start) in enumerate(starts):
+        alone = gh.simulate(glider, V_start, theta_start, 20.0, 1 / 64, method,
+                            sample_every=sample_every)
+        member = batch.member(index)
+        assert member.status == alone.status
+        assert member.message == alone.message
+        for name in ("t", "V", "theta", "x", "y"):
+            assert np.array_equal(getattr(member, name), getattr(alone, name)), name
+
+
+def test_batch_masks_what_follows_a_stall(glider):
+    batch = gh.simulate(glider, np.array([2.0, 30.0]), np.array([math.pi / 2, 0.0]), 5.0, 1 / 64)
+    assert np.ma.count_masked(batch.V[:, 1]) == 0
+    assert np.ma.count_masked(batch.V[:, 0]) == batch.t.size - (batch.steps[0] + 1)
+    assert np.isfinite(np.ma.getdata(batch.V)).all()

@@ -1,0 +1,100 @@
+"""The symbolic model and what is derived from it: equilibrium, Jacobian, eigenvalues."""
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from conftest import TABLE_4_1
+
+import glider_helpers as gh
+
+
+def test_closed_forms_are_what_sympy_derives():
+    M = gh.MODEL
+    assert sp.simplify(M.theta_eq + sp.atan(M.C_D / M.C_L)) == 0
+    closed_V = sp.sqrt(M.m * M.g * sp.cos(M.theta_eq) / M.C_L)
+    assert sp.simplify(M.V_eq - closed_V) == 0
+
+
+@pytest.mark.parametrize(("CD", "CL"), list(TABLE_4_1))
+def test_equilibrium_is_a_fixed_point(CD, CL):
+    glider = gh.Glider(CD=CD, CL=CL)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    dV, dtheta, _, _ = gh.rhs(glider, V_eq, theta_eq)
+    assert abs(dV) < 1e-10
+    assert abs(dtheta) < 1e-10
+
+
+@pytest.mark.parametrize(("CD", "CL"), list(TABLE_4_1))
+def test_equilibrium_matches_equations_4_1_and_4_2(CD, CL):
+    glider = gh.Glider(CD=CD, CL=CL)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    assert theta_eq == pytest.approx(-math.atan(CD / CL), rel=1e-14)
+    assert V_eq == pytest.approx(math.sqrt(glider.m * glider.g * math.cos(theta_eq) / CL), rel=1e-14)
+
+
+@pytest.mark.parametrize(("CD", "CL"), list(TABLE_4_1))
+def test_jacobian_matches_central_differences(CD, CL):
+    glider = gh.Glider(CD=CD, CL=CL)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    steps = (1e-5 * V_eq, 1e-6)
+    numeric = np.empty((2, 2))
+    for col, h in enumerate(steps):
+        shift = np.zeros(2)
+        shift[col] = h
+        plus = np.array(gh.rhs(glider, V_eq + shift[0], theta_eq + shift[1])[:2])
+        minus = np.array(gh.rhs(glider, V_eq - shift[0], theta_eq - shift[1])[:2])
+        numeric[:, col] = (plus - minus) / (2 * h)
+    assert gh.jacobian(glider) == pytest.approx(numeric, rel=1e-6, abs=1e-9)
+
+
+def test_numeric_rhs_is_the_sympy_expression(glider):
+    M = gh.MODEL
+    state = {M.V: 37.0, M.theta: 0.3}
+    params = dict(zip(M.parameters, glider.values, strict=True))
+    exact = [float(e.subs({**state, **params})) for e in M.rhs]
+    assert gh.rhs(glider, 37.0, 0.3) == pytest.approx(exact, rel=1e-14)
+
+
+@pytest.mark.parametrize(("CD", "CL"), list(TABLE_4_1))
+def test_table_4_1_to_the_printed_digits(CD, CL):
+    theta_report, V_report, period_report = TABLE_4_1[(CD, CL)]
+    glider = gh.Glider(CD=CD, CL=CL)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    assert round(theta_eq, 5) == theta_report
+    assert round(V_eq, 2) == pytest.approx(V_report, abs=0.011)  # printed 195.20 for 195.205
+    assert round(gh.phugoid_period(glider), 3) == period_report
+
+
+# Appendix E prints MathCAD's eigenvalues with 20 digits.  MathCAD used the
+# literal 61.85386 for sqrt(m g) = 61.8538600250..., so only ~10 digits are the
+# model's; those are checked here.
+APPENDIX_E = {
+    (0.155, 5.746): -0.015380249117859692743 + 0.53752823314043435729j,
+    (0.04, 1.48): -0.0078206583347437412573 + 0.27280287815901961412j,
+    (0.009, 0.1): -0.0067570956236706587345 + 0.070749165469117760089j,
+    (1.15, 1.74): -0.18943773365304595807 + 0.26275380565632381246j,
+}
+
+
+@pytest.mark.parametrize(("CD", "CL"), list(APPENDIX_E))
+def test_appendix_e_eigenvalues(CD, CL):
+    lam = gh.eigenvalues(gh.Glider(CD=CD, CL=CL))
+    report = APPENDIX_E[(CD, CL)]
+    assert lam[0] == pytest.approx(report, rel=1e-9)
+    assert lam[1] == pytest.approx(report.conjugate(), rel=1e-9)
+    assert lam[0].imag > 0
+
+
+def test_damping_ratio_and_period_from_eigenvalues(glider):
+    lam = gh.eigenvalues(glider)[0]
+    assert gh.damping_ratio(glider) == pytest.approx(-lam.real / abs(lam))
+    assert gh.phugoid_period(glider) == pytest.approx(2 * math.pi / lam.imag)
+    assert 0 < gh.damping_ratio(glider) < 1
+
+
+def test_drag_free_glider_is_undamped():
+    glider = gh.Glider(CD=0.0)
+    assert gh.equilibrium(glider)[1] == 0.0
+    assert gh.damping_ratio(glider) == pytest.approx(0.0, abs=1e-15)
