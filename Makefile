@@ -49,7 +49,7 @@ lab: $(STAMP) ## Start JupyterLab on notebooks/
 	$(BIN)/jupyter lab --notebook-dir=notebooks
 
 lint: $(STAMP) ## ruff over the helper, the tests and the notebooks
-	$(BIN)/ruff check glider_helpers.py tests notebooks
+	$(BIN)/ruff check glider_helpers.py tests $(NOTEBOOKS)
 
 report: $(STAMP) ## Execute and render the whole study into build/report/ (not wired yet)
 	@echo "make report: not wired yet (a later issue builds it); run 'make notebooks' meanwhile" >&2
