@@ -22,6 +22,8 @@ $(STAMP): environment.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r environment.txt
 	$(BIN)/python -m ipykernel install --sys-prefix --name $(KERNEL) --display-name "Python (glider)"
+	@# Put the project folder on the venv's path, so notebooks (run in notebooks/) import the helper.
+	$(BIN)/python -c 'import site, sys; open(site.getsitepackages()[0] + "/glider_project.pth", "w").write(sys.argv[1] + "\n")' "$(CURDIR)"
 	touch $@
 
 setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel

@@ -27,6 +27,7 @@ import numbers
 from array import array
 from collections.abc import Callable
 from functools import cache
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import matplotlib.pyplot as plt
@@ -38,23 +39,32 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
+    "BUILD",
     "MODEL",
+    "Claim",
     "Flight",
+    "FrozenSolution",
     "Glider",
+    "Ledger",
     "Peaks",
     "SymbolicModel",
     "damping_ratio",
     "eigenvalues",
     "equilibrium",
+    "frozen_equation",
+    "halve_until",
     "jacobian",
+    "max_errors",
     "observed_order",
     "oscillation_period",
     "phugoid_period",
+    "plot_direction_field",
     "plot_phase",
     "plot_time_series",
     "plot_trajectory",
     "reference",
     "rhs",
+    "save_figure",
     "simulate",
     "use_style",
     "velocity_peaks",
@@ -995,6 +1005,110 @@ def reference(
                   **common)
 
 
+class FrozenSolution(NamedTuple):
+    """Solution of one equation with the other variable frozen.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times [s].
+    values : numpy.ndarray
+        The evolving variable [m/s or rad].
+    status : str
+        ``"ok"``, or ``"stalled"`` when the speed reached zero (the arrays end
+        at the last valid step).
+    message : str
+        What happened, in words.
+    """
+
+    t: np.ndarray
+    values: np.ndarray
+    status: str
+    message: str
+
+
+def frozen_equation(
+    glider: Glider,
+    variable: str,
+    initial: float,
+    frozen: float,
+    t_end: float,
+    dt: float | None = None,
+) -> FrozenSolution:
+    """Solve one of equations 2.1/2.2 alone, the other variable held fixed.
+
+    This is the report's step-size experiment (Section 3.1, Appendices A and
+    B): ``variable="theta"`` integrates equation 2.2 at constant V,
+    ``variable="V"`` equation 2.1 at constant theta.  The single equation is
+    taken from :data:`MODEL` by substituting the frozen value.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+    variable : {"V", "theta"}
+        The variable that evolves.
+    initial : float
+        Its initial value [m/s or rad].
+    frozen : float
+        The value of the other variable [rad or m/s].
+    t_end : float
+        End time [s].
+    dt : float, optional
+        Explicit Euler with this step [s] (the report's update, with
+        ``round(t_end/dt)`` steps); None for the converged DOP853 solution
+        sampled every second.
+
+    Returns
+    -------
+    FrozenSolution
+        ``(t [s], values, status, message)``; a speed that reaches zero ends
+        the solution with status ``"stalled"``.
+    """
+    if variable not in ("V", "theta"):
+        raise ValueError(f"variable must be 'V' or 'theta'; got {variable!r}")
+    t_end = _check_range("t_end", t_end, "s", above=0.0)
+    if variable == "theta":
+        initial = float(_check_initial("theta0", initial, "rad", positive=False))
+        frozen = float(_check_initial("V", frozen, "m/s", positive=True))
+    else:
+        initial = float(_check_initial("V0", initial, "m/s", positive=True))
+        frozen = float(_check_initial("theta", frozen, "rad", positive=False))
+    evolving = getattr(MODEL, variable)
+    held = MODEL.theta if variable == "V" else MODEL.V
+    row = 0 if variable == "V" else 1
+    f = sp.lambdify((evolving, *MODEL.parameters), MODEL.rhs[row].subs(held, frozen), "math")
+    params = glider.values
+    # Only the speed can leave the model (theta is unbounded, V must stay > 0).
+    lowest = 0.0 if variable == "V" else -math.inf
+    if dt is None:
+        def speed(_t: float, u: np.ndarray) -> float:
+            return float(u[0]) if variable == "V" else 1.0
+
+        speed.terminal = True
+        sol = solve_ivp(lambda _t, u: [f(float(u[0]), *params)], (0.0, t_end), [initial],
+                        method="DOP853", rtol=1e-12, atol=1e-12, events=speed,
+                        t_eval=np.arange(math.floor(t_end) + 1.0))
+        if sol.status == 1:
+            t_zero = float(sol.t_events[0][0])
+            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "stalled",
+                                  f"stalled: the speed reaches zero at t = {t_zero:.6g} s")
+        return FrozenSolution(sol.t, sol.y[0], "ok", "ok: reached t_end")
+    _, dt, n = _check_time(t_end, dt)
+    values = np.empty(n + 1)
+    values[0] = u = initial
+    for i in range(1, n + 1):
+        u_new = u + dt * f(u, *params)
+        if not u_new > lowest:
+            return FrozenSolution(
+                np.arange(i) * dt, values[:i], "stalled",
+                f"stalled at t = {(i - 1) * dt:.6g} s: the next Euler step (dt = {dt:.6g} s) "
+                f"would take the speed to {u_new:.3g} m/s <= 0",
+            )
+        values[i] = u = u_new
+    return FrozenSolution(np.arange(n + 1) * dt, values, "ok", "ok: reached t_end")
+
+
 # --------------------------------------------------------------------------
 # Analysis
 # --------------------------------------------------------------------------
@@ -1110,6 +1224,277 @@ def wrap_angle(theta: Any) -> Any:
     return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
 
 
+def halve_until(
+    error: Callable[[float], float], target: float, dt: float, smallest: float = 2.0**-14
+) -> tuple[float, float]:
+    """Halve a step until an error measure meets a target.
+
+    Parameters
+    ----------
+    error : callable
+        ``error(dt)`` returns the error [any unit] obtained with step ``dt`` [s].
+    target : float
+        The error to meet [same unit].
+    dt : float
+        First step to try [s].
+    smallest : float, optional
+        Give up below this step [s].
+
+    Returns
+    -------
+    dt : float
+        The largest step of the sequence ``dt, dt/2, ...`` whose error is at
+        most ``target`` [s].
+    error : float
+        Its error.
+    """
+    while dt >= smallest:
+        value = error(dt)
+        if value <= target:
+            return dt, value
+        dt /= 2
+    raise ValueError(f"no step down to {smallest:g} s meets the target {target:g}")
+
+
+def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
+    """Largest deviation of a fixed-step flight from the reference, per variable.
+
+    Parameters
+    ----------
+    flight : Flight
+        A single flight.
+    ref : Flight
+        The converged flight (from :func:`reference`) over at least the same
+        time span.
+
+    Returns
+    -------
+    dict
+        ``{"V": [m/s], "theta": [rad], "x": [m], "y": [m]}``: the maximum
+        absolute difference over the flight's samples.
+    """
+    if ref.dense is None:
+        raise ValueError("ref must come from gh.reference (it needs dense output)")
+    exact = ref.dense(np.asarray(flight.t))
+    return {name: float(np.max(np.abs(np.asarray(getattr(flight, name)) - exact[k])))
+            for k, name in enumerate(("V", "theta", "x", "y"))}
+
+
+# --------------------------------------------------------------------------
+# Reproduction ledger
+# --------------------------------------------------------------------------
+#: Where notebooks write what they make: figures, ledgers, runs.
+BUILD = Path(__file__).resolve().parent / "build"
+
+VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
+
+
+def _printed_tolerance(printed: str) -> float:
+    """Half a unit in the last digit of a printed number, e.g. "50.83" -> 0.005."""
+    mantissa = printed.lower().split("e")[0]
+    decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    exponent = int(printed.lower().split("e")[1]) if "e" in printed.lower() else 0
+    return 0.5 * 10.0 ** (exponent - decimals)
+
+
+@dataclasses.dataclass
+class Claim:
+    """One numeric claim of the report and what we computed for it.
+
+    Attributes
+    ----------
+    id, section, claim, unit : str
+        Identification and the claim in words.
+    report : str or None
+        The value as the report prints it; None when the report has no value
+        for the parameters this run used.
+    reproduced : float or None
+        Our value computed the report's way (its method and step).
+    reference : float or None
+        The converged value (:func:`reference`), where one applies.
+    verdict : str
+        One of :data:`VERDICTS`, computed from the values.
+    difference : float or None
+        ``reproduced - report`` [unit].
+    tolerance : float or None
+        The agreement asked for [unit]: by default half a unit in the last
+        printed digit.
+    note : str
+        One line on what the comparison shows.
+    """
+
+    id: str
+    section: str
+    claim: str
+    unit: str
+    report: str | None
+    reproduced: float | None
+    reference: float | None
+    verdict: str
+    difference: float | None
+    tolerance: float | None
+    note: str
+
+
+class Ledger:
+    """The reproduction table of one notebook, shown and saved as computed.
+
+    Parameters
+    ----------
+    notebook : str
+        Notebook name; the rows are written to ``build/ledger/<notebook>.json``.
+    """
+
+    def __init__(self, notebook: str) -> None:
+        self.notebook = notebook
+        self.rows: list[Claim] = []
+
+    def add(
+        self,
+        id: str,
+        section: str,
+        claim: str,
+        unit: str,
+        report: str | None,
+        reproduced: float | None,
+        reference: float | None = None,
+        *,
+        tol: float | None = None,
+        bound: bool = False,
+        consistent: bool = True,
+        note: str = "",
+    ) -> Claim:
+        """Add a claim; the verdict is computed here.
+
+        Parameters
+        ----------
+        id, section, claim, unit : str
+            Identification; the claim in words.
+        report : str or None
+            The printed value, as a string so its precision is known; None
+            (verdict ``"n/a"``) when the report has no value for this run.
+        reproduced : float or None
+            Our value by the report's method.
+        reference : float, optional
+            The converged value.
+        tol : float, optional
+            Agreement asked for [unit]; default half a unit in the last digit
+            of ``report``.  Give it for the report's "about" values.
+        bound : bool, optional
+            The report's value is an upper bound ("within 0.1 m/s"): the claim
+            is reproduced when ``reproduced <= report``.
+        consistent : bool, optional
+            False when the report contradicts itself on this claim (checked by
+            the caller): the verdict is then ``"report inconsistent"``.
+        note : str, optional
+            One line of explanation; the converged value's deviation from the
+            report is appended.
+
+        Returns
+        -------
+        Claim
+        """
+        difference = tolerance = None
+        if report is None:
+            verdict = "n/a"
+        else:
+            value = float(report)
+            tolerance = _printed_tolerance(report) if tol is None else float(tol)
+            if reproduced is not None:
+                difference = float(reproduced) - value
+            if not consistent:
+                verdict = "report inconsistent"
+            elif difference is None:
+                verdict = "n/a"
+            elif bound:
+                verdict = "reproduced" if float(reproduced) <= value else "differs"
+            elif abs(difference) <= tolerance * (1 + 1e-9):
+                verdict = "reproduced"
+            else:
+                verdict = "differs"
+            if reference is not None and not bound:
+                off = float(reference) - value
+                within = "within" if abs(off) <= tolerance * (1 + 1e-9) else "outside"
+                note = f"{note}; converged - report = {off:+.4g} {unit} ({within} ±{tolerance:.2g})"
+        row = Claim(id, section, claim, unit, report,
+                    None if reproduced is None else float(reproduced),
+                    None if reference is None else float(reference),
+                    verdict, difference, tolerance, note.lstrip("; "))
+        self.rows = [r for r in self.rows if r.id != id] + [row]
+        return row
+
+    def counts(self) -> dict[str, int]:
+        """Number of rows per verdict."""
+        return {v: sum(r.verdict == v for r in self.rows) for v in VERDICTS}
+
+    def save(self) -> Path:
+        """Write the rows to ``build/ledger/<notebook>.json`` and return the path."""
+        import json
+
+        path = BUILD / "ledger" / f"{self.notebook}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        rows = [dataclasses.asdict(r) for r in self.rows]
+        path.write_text(json.dumps(rows, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        return path
+
+    def _cells(self) -> list[list[str]]:
+        def number(x: float | None, like: str | None) -> str:
+            if x is None:
+                return "-"
+            if like is not None and "e" not in like.lower():
+                decimals = len(like.split(".")[1]) if "." in like else 0
+                return f"{x:.{decimals + 2}f}"
+            return f"{x:.6g}"
+
+        cells = []
+        for r in self.rows:
+            verdict = r.verdict
+            if verdict == "differs":
+                verdict = f"differs ({r.difference:+.3g} {r.unit})".replace(" )", ")")
+            cells.append([r.id, r.section, r.claim, r.unit, r.report or "n/a",
+                          number(r.reproduced, r.report), number(r.reference, r.report),
+                          verdict, r.note])
+        return cells
+
+    HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)",
+              "converged", "verdict", "note")
+
+    def __repr__(self) -> str:
+        counts = ", ".join(f"{n} {v}" for v, n in self.counts().items() if n)
+        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({counts})"]
+        for row in self._cells():
+            lines.append(" | ".join(row[:8]))
+            if row[8]:
+                lines.append("    " + row[8])
+        return "\n".join(lines)
+
+    def _repr_markdown_(self) -> str:
+        def esc(text: str) -> str:
+            return text.replace("|", "\\|")
+
+        lines = ["| " + " | ".join(self.HEADER) + " |", "|" + "---|" * len(self.HEADER)]
+        for row in self._cells():
+            if not row[7].startswith("reproduced"):
+                row[7] = f"**{row[7]}**"
+            lines.append("| " + " | ".join(esc(c) for c in row) + " |")
+        return "\n".join(lines)
+
+
+def save_figure(fig: plt.Figure, name: str) -> None:
+    """Save a figure as ``build/figures/<name>.png``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    name : str
+        File stem, e.g. ``"fig_3_6"``.
+    """
+    path = BUILD / "figures" / f"{name}.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+
+
 # --------------------------------------------------------------------------
 # Plots
 # --------------------------------------------------------------------------
@@ -1223,4 +1608,65 @@ def plot_phase(
     ax.plot(V, theta, **style)
     ax.set_xlabel(LABELS["V"])
     ax.set_ylabel(LABELS["theta"])
+    return ax
+
+
+def plot_direction_field(
+    glider: Glider,
+    V_range: tuple[float, float] = (10.0, 40.0),
+    theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
+    ax: plt.Axes | None = None,
+    resolution: int = 200,
+) -> plt.Axes:
+    """Signs of dV/dt and dtheta/dt over the (V, theta) plane, with nullclines.
+
+    Shading marks the four sign combinations; the solid line is the V
+    nullcline (dV/dt = 0), the dashed line the theta nullcline
+    (dtheta/dt = 0); arrows show the direction field (not to scale); the
+    equilibrium is marked when it lies inside the window.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+    V_range : (float, float)
+        Speeds [m/s] to show.
+    theta_range : (float, float)
+        Flight-path angles [rad] to show.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure when None.
+    resolution : int, optional
+        Grid points per axis.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    V = np.linspace(*V_range, resolution)
+    theta = np.linspace(*theta_range, resolution)
+    VV, TT = np.meshgrid(V, theta)
+    dV, dtheta, _, _ = rhs(glider, VV, TT)
+    quadrant = 2 * (dV > 0) + (dtheta > 0)
+    colours = ["#f4cccc", "#fce5cd", "#cfe2f3", "#d9ead3"]
+    ax.contourf(VV, TT, quadrant, levels=[-0.5, 0.5, 1.5, 2.5, 3.5], colors=colours)
+    ax.contour(VV, TT, dV, levels=[0.0], colors="k", linewidths=1.5)
+    ax.contour(VV, TT, dtheta, levels=[0.0], colors="k", linewidths=1.5, linestyles="--")
+    step = max(resolution // 15, 1)
+    scale = np.hypot(dV / np.ptp(V_range), dtheta / np.ptp(theta_range))
+    scale[scale == 0] = 1.0
+    ax.quiver(VV[::step, ::step], TT[::step, ::step],
+              (dV / np.ptp(V_range) / scale)[::step, ::step],
+              (dtheta / np.ptp(theta_range) / scale)[::step, ::step],
+              angles="xy", color="0.3", width=0.003)
+    V_eq, theta_eq = equilibrium(glider)
+    if V_range[0] <= V_eq <= V_range[1] and theta_range[0] <= theta_eq <= theta_range[1]:
+        ax.plot([V_eq], [theta_eq], "k*", markersize=12)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
+    labels = ["V falls, θ falls", "V falls, θ rises", "V rises, θ falls", "V rises, θ rises"]
+    ax.legend(handles, labels, loc="upper right", fontsize="small", framealpha=0.8, frameon=True)
+    ax.set_xlabel(LABELS["V"])
+    ax.set_ylabel(LABELS["theta"])
+    ax.set_xlim(V_range)
+    ax.set_ylim(theta_range)
     return ax
