@@ -43,7 +43,7 @@ endif
 notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb"; \
-	  $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks -k $(KERNEL) --progress-bar || exit 1; \
+	  $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks -k $(KERNEL) --execution-timeout 900 --progress-bar || exit 1; \
 	  $(BIN)/python tests/notebook_tools.py normalize "$$nb" || exit 1; \
 	done
 
