@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 from pathlib import Path
 
 import nbformat
@@ -74,3 +75,16 @@ def _rename_widget_ids(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     holder["state"] = {old: state[old] for old in order}
     text = UUID.sub(lambda m: new_id.get(m.group(0), m.group(0)), json.dumps(nb))
     return nbformat.from_dict(json.loads(text))
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) < 2 or argv[0] != "normalize":
+        print(__doc__, file=sys.stderr)
+        return 2
+    for name in argv[1:]:
+        normalize(Path(name))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
