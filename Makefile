@@ -11,6 +11,8 @@ KERNEL := glider
 NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 # An inherited backend (e.g. MPLBACKEND=Agg) must not decide how notebooks draw.
 unexport MPLBACKEND
+# Unattended runs: explorers draw their default instead of starting widgets (see gh.explore).
+BATCH := GLIDER_BATCH=1
 
 .PHONY: help setup test test-unit test-notebooks notebooks lab lint report clean
 
@@ -37,13 +39,13 @@ test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output 
 ifeq ($(NOTEBOOKS),)
 	@echo "test-notebooks: notebooks/ holds no notebook yet; nothing to compare"
 else
-	$(BIN)/python -m pytest --nbval --nbval-current-env -p no:cacheprovider $(NOTEBOOKS)
+	$(BATCH) $(BIN)/python -m pytest --nbval --nbval-current-env -p no:cacheprovider $(NOTEBOOKS)
 endif
 
 notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb"; \
-	  $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks -k $(KERNEL) --execution-timeout 900 --progress-bar || exit 1; \
+	  $(BATCH) $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks -k $(KERNEL) --execution-timeout 900 --progress-bar || exit 1; \
 	  $(BIN)/python tests/notebook_tools.py normalize "$$nb" || exit 1; \
 	done
 

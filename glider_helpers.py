@@ -51,6 +51,7 @@ __all__ = [
     "damping_ratio",
     "eigenvalues",
     "equilibrium",
+    "explore",
     "frozen_equation",
     "halve_until",
     "jacobian",
@@ -1478,6 +1479,38 @@ class Ledger:
                 row[7] = f"**{row[7]}**"
             lines.append("| " + " | ".join(esc(c) for c in row) + " |")
         return "\n".join(lines)
+
+
+#: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
+BATCH_ENV = "GLIDER_BATCH"
+
+
+def explore(function: Callable[..., None], **controls: Any) -> None:
+    """Show an ``ipywidgets.interact`` explorer, or draw its default once in batch runs.
+
+    nbclient (papermill, ``make report``) can deadlock on widget messages from
+    ``interact`` (jupyter/nbclient#312), so when the environment variable
+    ``GLIDER_BATCH`` is set the explorer calls ``function`` once with its own
+    default arguments -- drawing what the sliders start from, so the code is
+    still run and checked -- and says how to get the sliders.
+
+    Parameters
+    ----------
+    function : callable
+        Draws the figure; every argument needs a default.
+    **controls
+        Passed to ``ipywidgets.interact`` (widgets or abbreviations).
+    """
+    import os
+
+    if os.environ.get(BATCH_ENV, "") not in ("", "0"):
+        function()
+        names = ", ".join(controls)
+        print(f"Explorer (sliders for {names}): run this cell in JupyterLab to use it.")
+        return
+    import ipywidgets
+
+    ipywidgets.interact(function, **controls)
 
 
 def save_figure(fig: plt.Figure, name: str) -> None:
