@@ -14,7 +14,7 @@ unexport MPLBACKEND
 # Unattended runs: explorers draw their default instead of starting widgets (see gh.explore).
 BATCH := GLIDER_BATCH=1
 
-.PHONY: help setup test test-unit test-notebooks notebooks lab lint report clean
+.PHONY: help setup test test-unit test-notebooks notebooks lab lint report run sweep bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -39,7 +39,8 @@ test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output 
 ifeq ($(NOTEBOOKS),)
 	@echo "test-notebooks: notebooks/ holds no notebook yet; nothing to compare"
 else
-	$(BATCH) $(BIN)/python -m pytest --nbval --nbval-current-env -p no:cacheprovider $(NOTEBOOKS)
+	$(BATCH) $(BIN)/python -m pytest --nbval --nbval-current-env -p no:cacheprovider \
+	  --nbval-sanitize-with tests/nbval_sanitize.cfg $(NOTEBOOKS)
 endif
 
 notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)
@@ -55,9 +56,30 @@ lab: $(STAMP) ## Start JupyterLab on notebooks/
 lint: $(STAMP) ## ruff over the helper, the tests and the notebooks
 	$(BIN)/ruff check glider_helpers.py tests $(NOTEBOOKS)
 
-report: $(STAMP) ## Execute and render the whole study into build/report/ (not wired yet)
-	@echo "make report: not wired yet (a later issue builds it); run 'make notebooks' meanwhile" >&2
-	@exit 1
+report: $(STAMP) ## Execute every notebook into build/notebooks/, render build/report/index.html
+	rm -rf build/notebooks build/report build/ledger build/figures
+	mkdir -p build/notebooks
+	@for nb in $(NOTEBOOKS); do \
+	  name=$$(basename "$$nb" .ipynb); echo "== $$name"; \
+	  $(BATCH) $(BIN)/papermill "$$nb" "build/notebooks/$$name.ipynb" --cwd notebooks -k $(KERNEL) \
+	    --execution-timeout 900 --progress-bar \
+	    || { echo "make report: notebook $$name failed, in the cell shown above" >&2; exit 1; }; \
+	done
+	$(BIN)/jupyter nbconvert --to html --no-input --log-level WARN \
+	  --TagRemovePreprocessor.enabled=True --TagRemovePreprocessor.remove_cell_tags=explore \
+	  --output-dir build/report build/notebooks/*.ipynb
+	$(BIN)/python tests/notebook_tools.py index
+	@echo "open build/report/index.html"
+
+run: $(STAMP) ## One notebook with parameters: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"
+	@test -n "$(NB)" || { echo 'usage: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"' >&2; exit 2; }
+	$(BIN)/python tests/notebook_tools.py run $(NB) $(P)
+
+sweep: $(STAMP) ## Table 4.1's cases and a grid of starts; writes build/sweep/summary.csv
+	$(BIN)/python tests/notebook_tools.py sweep
+
+bench: $(STAMP) ## Accuracy per cost against the report's own loop; writes build/bench.json
+	$(BIN)/python tests/benchmark.py
 
 clean: ## Remove build/ and caches (keeps .venv)
 	rm -rf build .pytest_cache .ruff_cache

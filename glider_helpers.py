@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import os
 from array import array
 from collections.abc import Callable
 from functools import cache
@@ -1284,8 +1285,10 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
 # --------------------------------------------------------------------------
 # Reproduction ledger
 # --------------------------------------------------------------------------
-#: Where notebooks write what they make: figures, ledgers, runs.
-BUILD = Path(__file__).resolve().parent / "build"
+#: Where notebooks write what they make (figures, ledgers): ``build/`` beside
+#: this module, or the folder named by the environment variable GLIDER_BUILD
+#: (parameterised runs use it so that they do not overwrite the report's files).
+BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build")
 
 VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
 
@@ -1501,8 +1504,6 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     **controls
         Passed to ``ipywidgets.interact`` (widgets or abbreviations).
     """
-    import os
-
     if os.environ.get(BATCH_ENV, "") not in ("", "0"):
         function()
         names = ", ".join(controls)

@@ -1,19 +1,37 @@
-"""Maintenance of the stored notebooks (run by the Makefile, not collected by pytest).
+"""Maintenance and report tooling for the notebooks (run by the Makefile; pytest skips it).
 
-``python tests/notebook_tools.py normalize NB.ipynb ...`` removes what papermill
-and nbclient record about one particular run (timestamps, durations) and renames
-the random ids of widget models in order of appearance, so that re-executing an
-unchanged notebook leaves ``git diff`` empty. Outputs themselves are kept.
+Sub-commands::
+
+    normalize NB.ipynb ...          strip run-specific metadata, stable widget ids
+    run NB [-p NAME VALUE ...]      one parameterised run into build/runs/
+    sweep                           the parameter sweeps into build/sweep/
+    index                           build/report/index.html and build/ledger.csv
+
+``normalize`` removes what papermill and nbclient record about one particular run
+(timestamps, durations) and renames the random ids of widget models, so that
+re-executing an unchanged notebook leaves ``git diff`` empty. Outputs are kept.
 """
 
 from __future__ import annotations
 
+import csv
+import html
 import json
+import math
+import os
+import platform
 import re
 import sys
+import time
+from importlib import metadata
 from pathlib import Path
 
 import nbformat
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = ROOT / "notebooks"
+BUILD = ROOT / "build"
+KERNEL = "glider"
 
 VOLATILE_CELL_KEYS = ("papermill", "execution", "ExecuteTime")
 
@@ -77,13 +95,239 @@ def _rename_widget_ids(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nbformat.from_dict(json.loads(text))
 
 
-def main(argv: list[str]) -> int:
-    if len(argv) < 2 or argv[0] != "normalize":
-        print(__doc__, file=sys.stderr)
-        return 2
-    for name in argv[1:]:
-        normalize(Path(name))
+# --------------------------------------------------------------------------
+# Parameterised runs
+# --------------------------------------------------------------------------
+def parse_value(text: str) -> object:
+    """Read a -p value as papermill does: int, float, True/False/None, else a string."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return {"True": True, "False": False, "None": None}.get(text, text)
+
+
+def parse_parameters(words: list[str]) -> dict[str, object]:
+    """``["-p", "CD", "0.155", ...]`` -> ``{"CD": 0.155, ...}``."""
+    parameters: dict[str, object] = {}
+    k = 0
+    while k < len(words):
+        if words[k] not in ("-p", "--parameters") or k + 2 >= len(words):
+            raise SystemExit(f"parameters must be given as -p NAME VALUE; got {words[k:]}")
+        parameters[words[k + 1]] = parse_value(words[k + 2])
+        k += 3
+    return parameters
+
+
+def check_parameters(notebook: Path, parameters: dict[str, object]) -> None:
+    """Refuse names the notebook's parameters cell does not define."""
+    import papermill
+
+    known = papermill.inspect_notebook(str(notebook))
+    unknown = sorted(set(parameters) - set(known))
+    if unknown:
+        raise SystemExit(
+            f"{notebook.name}: unknown parameter(s) {', '.join(unknown)}; "
+            f"its parameters cell defines: {', '.join(known)}"
+        )
+
+
+def run_name(notebook: str, parameters: dict[str, object]) -> str:
+    """A file-safe name for a run: ``03_simulation__CD=0.155_CL=5.746``."""
+    if not parameters:
+        return notebook
+    text = "_".join(f"{k}={v}" for k, v in parameters.items())
+    return f"{notebook}__{re.sub(r'[^A-Za-z0-9=._+-]', '-', text)}"
+
+
+def execute(notebook: Path, output: Path, parameters: dict[str, object], build: Path,
+            progress: bool = True) -> None:
+    """Execute one notebook with papermill (cwd notebooks/), its files going to ``build``."""
+    import papermill
+
+    output.parent.mkdir(parents=True, exist_ok=True)
+    os.environ["GLIDER_BUILD"] = str(build)
+    os.environ["GLIDER_BATCH"] = "1"
+    papermill.execute_notebook(
+        str(notebook), str(output), parameters=parameters, cwd=str(NOTEBOOKS),
+        kernel_name=KERNEL, progress_bar=progress, execution_timeout=900,
+    )
+
+
+def command_run(words: list[str]) -> int:
+    if not words:
+        raise SystemExit("usage: notebook_tools.py run NOTEBOOK [-p NAME VALUE ...]")
+    name = Path(words[0]).stem
+    notebook = NOTEBOOKS / f"{name}.ipynb"
+    if not notebook.exists():
+        raise SystemExit(f"no notebook {notebook.relative_to(ROOT)}")
+    parameters = parse_parameters(words[1:])
+    check_parameters(notebook, parameters)
+    label = run_name(name, parameters)
+    folder = BUILD / "runs" / label
+    execute(notebook, folder / f"{label}.ipynb", parameters, folder)
+    print(f"wrote {(folder / f'{label}.ipynb').relative_to(ROOT)} and its ledger and figures")
     return 0
+
+
+# --------------------------------------------------------------------------
+# Sweeps
+# --------------------------------------------------------------------------
+TABLE_4_1_CASES = ((0.155, 5.746), (0.04, 1.48), (0.009, 0.1), (1.15, 1.74))
+SWEEP_V0 = (10.0, 20.0, 30.0, 40.0)  # m/s, the report's initial range
+SWEEP_THETA0 = tuple(round(k * math.pi / 8, 6) for k in range(-2, 3))  # rad, -pi/4 ... pi/4
+
+
+def sweep_plan() -> list[tuple[str, dict[str, object]]]:
+    """The runs of ``make sweep``: Table 4.1's cases, and a grid of starts."""
+    plan: list[tuple[str, dict[str, object]]] = [
+        ("04_validation", {"CD": cd, "CL": cl}) for cd, cl in TABLE_4_1_CASES
+    ]
+    plan += [("03_simulation", {"V0": v, "theta0": th}) for v in SWEEP_V0 for th in SWEEP_THETA0]
+    return plan
+
+
+def command_sweep(_words: list[str]) -> int:
+    plan = sweep_plan()
+    rows = []
+    for number, (name, parameters) in enumerate(plan, 1):
+        label = run_name(name, parameters)
+        folder = BUILD / "sweep" / label
+        start = time.perf_counter()
+        error = ""
+        try:
+            execute(NOTEBOOKS / f"{name}.ipynb", folder / f"{label}.ipynb", parameters, folder,
+                    progress=False)
+            status = "ok"
+        except Exception as exc:  # noqa: BLE001 -- a failed run is listed; the sweep goes on
+            status, error = "failed", " ".join(str(exc).split())[:300]
+        print(f"[{number}/{len(plan)}] {label}: {status} ({time.perf_counter() - start:.1f} s)",
+              flush=True)
+        row: dict[str, object] = {"run": label, "notebook": name, "status": status,
+                                  "error": error, **{f"param {k}": v for k, v in parameters.items()}}
+        ledger = folder / "ledger" / f"{name}.json"
+        if status == "ok" and ledger.exists():
+            for claim in json.loads(ledger.read_text(encoding="utf-8")):
+                row[f"{claim['id']} {claim['claim']} ({claim['unit']})"] = claim["reproduced"]
+        rows.append(row)
+    columns: list[str] = []
+    for row in rows:
+        columns += [c for c in row if c not in columns]
+    summary = BUILD / "sweep" / "summary.csv"
+    with summary.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    failed = sum(row["status"] != "ok" for row in rows)
+    print(f"wrote {summary.relative_to(ROOT)}: {len(rows)} runs, {failed} failed")
+    return 0
+
+
+# --------------------------------------------------------------------------
+# The report index
+# --------------------------------------------------------------------------
+VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
+SUMMARY = (
+    "The 2017 MathMod (TU Delft) report <em>Investigation of Gliders Trajectory</em> models a "
+    "glider as a point mass in a vertical plane (its equations 2.1&ndash;2.4), sizes Euler's "
+    "step, flies the glider, and validates the model against its equilibrium, the eigenvalues "
+    "of its Jacobian and the phugoid period. Each chapter below re-executes that study: every "
+    "number the report prints is recomputed with the report's own method and step, and against "
+    "an independent converged solution (scipy's DOP853 at rtol = 1e-12), and gets a computed "
+    "verdict."
+)
+CSS = """
+body { font-family: system-ui, sans-serif; max-width: 75em; margin: 2em auto; padding: 0 1em; }
+table { border-collapse: collapse; width: 100%; font-size: 0.9em; margin-bottom: 1.5em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
+th { background: #eee; }
+tr.differs td, tr.report-inconsistent td { background: #fde2e2; }
+tr.n-a td { color: #777; }
+.counts span { margin-right: 1.5em; font-weight: bold; }
+code { background: #f4f4f4; padding: 0 0.2em; }
+"""
+
+
+def _number(value: object) -> str:
+    return "" if value is None else f"{value:.10g}" if isinstance(value, float) else str(value)
+
+
+def _title(notebook: Path) -> str:
+    for cell in nbformat.read(notebook, as_version=4).cells:
+        if cell.cell_type == "markdown" and cell.source.startswith("# "):
+            return cell.source.splitlines()[0][2:].strip()
+    return notebook.stem
+
+
+def command_index(_words: list[str]) -> int:
+    ledgers = sorted((BUILD / "ledger").glob("*.json"))
+    chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
+    all_rows = [(name, row) for name, rows in chapters for row in rows]
+    counts = {v: sum(row["verdict"] == v for _, row in all_rows) for v in VERDICTS}
+    out = [
+        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+        "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
+        "</head><body>", "<h1>The glider-trajectory report, executable</h1>",
+        f"<p>{SUMMARY}</p>", "<h2>Chapters</h2>", "<ul>",
+    ]
+    for notebook in sorted(NOTEBOOKS.glob("*.ipynb")):
+        out.append(f'<li><a href="{notebook.stem}.html">{html.escape(_title(notebook))}</a></li>')
+    out += ["</ul>", "<h2>Reproduction ledger</h2>", '<p class="counts">']
+    out += [f"<span>{n} {v}</span>" for v, n in counts.items()]
+    out += [f"<span>{len(all_rows)} claims</span></p>"]
+    header = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
+              "verdict", "note")
+    for name, rows in chapters:
+        out += [f'<h3><a href="{name}.html">{html.escape(name)}</a></h3>', "<table><tr>"]
+        out += [f"<th>{html.escape(h)}</th>" for h in header] + ["</tr>"]
+        for row in rows:
+            verdict = row["verdict"]
+            if verdict == "differs" and row.get("difference") is not None:
+                verdict = f"differs ({row['difference']:+.3g} {row['unit']})"
+            cells = (row["id"], row["section"], row["claim"], row["unit"], row["report"] or "n/a",
+                     _number(row["reproduced"]), _number(row["reference"]), verdict, row["note"])
+            css = row["verdict"].replace(" ", "-").replace("/", "-")
+            out.append(f'<tr class="{css}">' + "".join(f"<td>{html.escape(str(c))}</td>"
+                                                       for c in cells) + "</tr>")
+        out.append("</table>")
+    packages = sorted((d.metadata["Name"], d.version) for d in metadata.distributions())
+    out += ["<h2>Environment</h2>",
+            (f"<p>Python {html.escape(platform.python_version())}; packages (pinned in "
+             "<code>environment.txt</code>):</p>"), "<p>"]
+    out.append(", ".join(f"{html.escape(n)}&nbsp;{html.escape(v)}" for n, v in packages))
+    out += ["</p>", "<h2>Rebuild</h2>",
+            ("<p><code>make report</code> re-executes every notebook into "
+             "<code>build/notebooks/</code> and writes this page; <code>make test</code> checks "
+             "the stored notebook outputs; <code>make sweep</code> runs the parameter sweeps.</p>"),
+            "</body></html>"]
+    report = BUILD / "report"
+    report.mkdir(parents=True, exist_ok=True)
+    (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
+    with (BUILD / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
+        fields = ["notebook", "id", "section", "claim", "unit", "report", "reproduced",
+                  "reference", "verdict", "difference", "tolerance", "note"]
+        writer = csv.DictWriter(handle, fieldnames=fields)
+        writer.writeheader()
+        for name, row in all_rows:
+            writer.writerow({"notebook": name, **{k: row.get(k) for k in fields[1:]}})
+    print("ledger: " + ", ".join(f"{n} {v}" for v, n in counts.items()) +
+          f" ({len(all_rows)} claims); wrote build/report/index.html and build/ledger.csv")
+    return 0
+
+
+COMMANDS = {"run": command_run, "sweep": command_sweep, "index": command_index}
+
+
+def main(argv: list[str]) -> int:
+    if argv and argv[0] == "normalize" and len(argv) > 1:
+        for name in argv[1:]:
+            normalize(Path(name))
+        return 0
+    if argv and argv[0] in COMMANDS:
+        return COMMANDS[argv[0]](argv[1:])
+    print(__doc__, file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

@@ -1,0 +1,195 @@
+"""Benchmark: accuracy per cost against the report's own Appendix C loop (``make bench``).
+
+Not collected by pytest. Every case is timed in this one process, as the median of
+several repeats after a warm-up, and reported as a ratio to the baseline -- the
+report's loop, re-created below -- which is what holds on a noisy machine.
+Results go to stdout and to ``build/bench.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+import statistics
+import sys
+import time
+import tracemalloc
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+import glider_helpers as gh
+
+REPEATS = 5
+V0, THETA0, T_END, DT = 5.0, -0.2, 2000.0, 1 / 64  # Section 4.4 flight
+BATCH_T_END = 200.0  # s
+BATCH_SAMPLE_EVERY = 64  # store one sample a second: 10 000 flights stay far below 2 GiB
+TARGETS = {"rk4 ratio": 25.0, "euler ratio": 4.0, "batch ratio": 100.0, "reference s": 2.0}
+
+
+def appendix_c(V_init: float, th_init: float, t_end: float, t_step: float,
+               m: float = 390, g: float = 9.81, Cd: float = 0.04, Cl: float = 1.48):
+    """The report's Appendix C loop, as printed (numpy scalars, whole trajectory stored)."""
+    Dt = 1 / t_step
+    n_steps = int(round(t_end / Dt))  # noqa: RUF046 -- as the report wrote it
+    X = np.zeros(4)
+    dXdt = np.zeros(4)
+    t_arr = np.zeros(n_steps + 1)
+    X_arr = np.zeros((4, n_steps + 1))
+    X_arr[0, 0] = V_init
+    X_arr[1, 0] = th_init
+    for i in range(1, n_steps + 1):
+        t = t_arr[i - 1]
+        V = X_arr[0, i - 1]
+        th = X_arr[1, i - 1]
+        x = X_arr[2, i - 1]
+        y = X_arr[3, i - 1]
+        X[0] = V
+        X[1] = th
+        X[2] = x
+        X[3] = y
+        dVdt = (-Cd * V**2 - m * g * np.sin(th)) / m
+        dthdt = (Cl * V**2 - m * g * np.cos(th)) / (m * V)
+        dxdt = V * np.cos(th)
+        dydt = V * np.sin(th)
+        dXdt[0] = dVdt
+        dXdt[1] = dthdt
+        dXdt[2] = dxdt
+        dXdt[3] = dydt
+        Xnew = X + Dt * dXdt
+        X_arr[:, i] = Xnew
+        t_arr[i] = t + Dt
+    return t_arr, X_arr
+
+
+def timed(run: Callable[[], object], repeats: int = REPEATS) -> tuple[object, list[float]]:
+    """Warm up once, then time ``repeats`` calls [s]; return the last result and the times."""
+    result = run()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - start)
+    return result, times
+
+
+def peak_memory(run: Callable[[], object]) -> float:
+    """Peak memory traced while ``run`` runs [bytes] (numpy reports to tracemalloc)."""
+    tracemalloc.start()
+    run()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return float(peak)
+
+
+def largest_rk4_step(glider: gh.Glider, x_exact: float, limit: float = 1.0) -> float:
+    """Largest step of 2, 1, 1/2, ... s whose RK4 x(2000 s) is within ``limit`` m."""
+    return gh.halve_until(
+        lambda h: abs(gh.simulate(glider, V0, THETA0, T_END, h, "rk4").x[-1] - x_exact),
+        limit, 2.0)[0]
+
+
+def main() -> int:
+    glider = gh.Glider()
+    reference, ref_times = timed(lambda: gh.reference(glider, V0, THETA0, T_END))
+    x_exact = float(reference.x[-1])
+    first_peak = gh.velocity_peaks(reference)
+    peak_t, peak_V = float(first_peak.t[0]), float(first_peak.V[0])
+    rk4_dt = largest_rk4_step(glider, x_exact)
+    n_base = round(T_END / DT)
+
+    (t_b, X_b), base_times = timed(lambda: appendix_c(V0, THETA0, T_END, 64))
+    base = statistics.median(base_times)
+    base_rate = n_base / base
+    baseline_flight = gh.Flight(t_b, *X_b, status="ok", message="", glider=glider, V0=V0,
+                                theta0=THETA0, t_end=T_END, dt=DT, method="euler")
+    rows = []
+
+    def record(case: str, method: str, step: str, times: list[float], steps: float,
+               evaluations: float, flight: gh.Flight | None, ratio: float,
+               memory: float | None = None) -> None:
+        median = statistics.median(times)
+        row = {"case": case, "method": method, "step": step,
+               "median_s": median, "min_s": min(times), "max_s": max(times),
+               "steps_per_s": steps / median, "rhs_per_s": evaluations / median,
+               "x_error_m": None, "peak_V_error": None, "peak_t_error": None,
+               "ratio_to_baseline": ratio, "peak_memory_MiB": None if memory is None else memory / 2**20}
+        if flight is not None:
+            row["x_error_m"] = float(flight.x[-1]) - x_exact
+            peaks = gh.velocity_peaks(flight)
+            row["peak_V_error"] = float(peaks.V[0]) - peak_V
+            row["peak_t_error"] = float(peaks.t[0]) - peak_t
+        rows.append(row)
+
+    record("4.4 flight", "Appendix C loop", "1/64 s", base_times, n_base, n_base,
+           baseline_flight, 1.0)
+    euler, times = timed(lambda: gh.simulate(glider, V0, THETA0, T_END, DT))
+    record("4.4 flight", "gh euler", "1/64 s", times, n_base, n_base, euler,
+           base / statistics.median(times))
+    same = max(float(np.max(np.abs(getattr(euler, q) - X_b[k]) / np.maximum(np.abs(X_b[k]), 1e-300)))
+               for k, q in enumerate(("V", "theta", "x", "y")))
+    rk4, times = timed(lambda: gh.simulate(glider, V0, THETA0, T_END, rk4_dt, "rk4"))
+    n_rk4 = round(T_END / rk4_dt)
+    record("4.4 flight", "gh rk4", f"{rk4_dt:g} s", times, n_rk4, 4 * n_rk4, rk4,
+           base / statistics.median(times))
+    record("4.4 flight", "gh reference (DOP853)", "adaptive", ref_times, reference.steps,
+           reference.rhs_evaluations, reference, base / statistics.median(ref_times))
+
+    rng = np.random.default_rng(2017)
+    n_batch = round(BATCH_T_END / DT)
+    for size in (1_000, 10_000):
+        V_starts = rng.uniform(10.0, 40.0, size)
+        theta_starts = rng.uniform(-math.pi / 4, math.pi / 4, size)
+        for method in ("euler", "rk4"):
+            def run(method=method, V_starts=V_starts, theta_starts=theta_starts):
+                return gh.simulate(glider, V_starts, theta_starts, BATCH_T_END, DT, method,
+                                   sample_every=BATCH_SAMPLE_EVERY)
+
+            batch, times = timed(run, repeats=REPEATS if size == 1_000 or method == "euler" else 3)
+            flight_steps = size * n_batch
+            record(f"batch of {size}, {BATCH_T_END:g} s", f"gh {method}", "1/64 s", times,
+                   flight_steps, flight_steps * (1 if method == "euler" else 4), None,
+                   (flight_steps / statistics.median(times)) / base_rate, peak_memory(run))
+            rows[-1]["statuses"] = {s: int(n) for s, n in zip(*np.unique(batch.status, return_counts=True),
+                                                                strict=True)}
+
+    header = (f"{'case':<22} {'method':<22} {'step':>9} {'median s':>9} {'min s':>8} {'max s':>8} "
+              f"{'steps/s':>10} {'x err (m)':>10} {'peak V err':>10} {'ratio':>8}")
+    print(f"Benchmark on {platform.machine()}, {platform.python_version()}, numpy {np.__version__}; "
+          f"median of {REPEATS} after a warm-up; ratio = speed relative to the Appendix C loop")
+    print(header)
+    for r in rows:
+        def f(v, spec):
+            return "-" if v is None else format(v, spec)
+        print(f"{r['case']:<22} {r['method']:<22} {r['step']:>9} {r['median_s']:>9.4f} {r['min_s']:>8.4f} "
+              f"{r['max_s']:>8.4f} {r['steps_per_s']:>10.3g} {f(r['x_error_m'], '+10.3g')} "
+              f"{f(r['peak_V_error'], '+10.2g')} {r['ratio_to_baseline']:>8.1f}"
+              + (f"  peak memory {r['peak_memory_MiB']:.0f} MiB" if r["peak_memory_MiB"] else ""))
+    euler_row, rk4_row, ref_row = rows[1], rows[2], rows[3]
+    batch_row = next(r for r in rows if r["case"].startswith("batch of 10000") and "euler" in r["method"])
+    checks = [
+        ("RK4 |x error| < 1 m and >= 25x the baseline",
+         abs(rk4_row["x_error_m"]) < 1 and rk4_row["ratio_to_baseline"] >= TARGETS["rk4 ratio"]),
+        (f"Euler same result as the baseline (max rel. diff {same:.1e}) and >= 4x",
+         same <= 1e-12 and euler_row["ratio_to_baseline"] >= TARGETS["euler ratio"]),
+        ("batch of 10 000 (Euler) >= 100x the baseline's steps/s, memory < 2 GiB",
+         batch_row["ratio_to_baseline"] >= TARGETS["batch ratio"]
+         and batch_row["peak_memory_MiB"] < 2048),
+        ("reference on the 2000 s flight < 2 s", ref_row["median_s"] < TARGETS["reference s"]),
+    ]
+    for text, ok in checks:
+        print(f"{'PASS' if ok else 'MISS'}  {text}")
+    out = Path(gh.BUILD) / "bench.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"machine": platform.machine(), "python": platform.python_version(),
+                               "numpy": np.__version__, "repeats": REPEATS,
+                               "euler_vs_baseline_max_rel_diff": same, "rows": rows,
+                               "checks": dict(checks)}, indent=1) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,168 @@
+"""The stored notebooks: structure that keeps nbval and papermill stable, and the nbval guard."""
+
+import ast
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import notebook_tools
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+def code_cells(path):
+    return [c for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"]
+
+
+def tags(cell):
+    return set(cell.metadata.get("tags", []))
+
+
+@pytest.fixture(params=NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def notebook(request):
+    return request.param
+
+
+def test_there_are_the_chapter_notebooks():
+    names = [p.stem for p in NOTEBOOKS]
+    assert names[:4] == ["01_data", "02_step_size", "03_simulation", "04_validation"]
+
+
+def test_one_parameters_cell_of_literals_with_units(notebook):
+    cells = [c for c in code_cells(notebook) if "parameters" in tags(c)]
+    assert len(cells) == 1
+    tree = ast.parse(cells[0].source)
+    for statement in tree.body:
+        assert isinstance(statement, ast.Assign)
+        assert isinstance(statement.value, ast.Constant | ast.UnaryOp)
+    lines = [ln for ln in cells[0].source.splitlines() if ln.strip()]
+    assert all("#" in ln and "(" in ln.split("#", 1)[1] for ln in lines), "unit comment missing"
+
+
+def test_outputs_come_from_one_clean_run(notebook):
+    counts = [c.execution_count for c in code_cells(notebook) if c.source.strip()]
+    assert counts == list(range(1, len(counts) + 1))
+
+
+def test_no_errors_warnings_or_fragile_reprs(notebook):
+    for cell in code_cells(notebook):
+        for output in cell.outputs:
+            assert output.output_type != "error"
+            assert output.get("name") != "stderr", cell.source[:80]
+            text = output.get("text", "") + output.get("data", {}).get("text/plain", "")
+            assert not re.search(r"np\.float64\(| at 0x[0-9a-f]+|PosixPath\(", text), text[:200]
+
+
+def test_explorers_are_tagged_and_use_gh_explore(notebook):
+    explorers = [c for c in code_cells(notebook) if "explore" in tags(c)]
+    assert explorers, "every chapter has an explorer"
+    for cell in explorers:
+        assert "nbval-ignore-output" in tags(cell)
+        assert "gh.explore(" in cell.source
+    for cell in code_cells(notebook):
+        if "nbval-ignore-output" in tags(cell):
+            assert "explore" in tags(cell), "only explorers may skip the output comparison"
+
+
+def test_figures_are_saved_and_shown(notebook):
+    for cell in code_cells(notebook):
+        if "gh.save_figure(" in cell.source:
+            assert cell.source.rstrip().endswith("plt.show()")
+            assert any("image/png" in o.get("data", {}) for o in cell.outputs)
+
+
+def test_a_reproduction_table_is_saved_and_shown(notebook):
+    last = code_cells(notebook)[-1]
+    assert "ledger.save()" in last.source
+    assert "Reproduction table" in last.outputs[0]["data"]["text/plain"]
+
+
+def test_nbval_fails_where_numbers_change(tmp_path):
+    """Change C_D in a copy, keep the stored outputs: nbval must fail on the number cells."""
+    source = ROOT / "notebooks" / "03_simulation.ipynb"
+    nb = nbformat.read(source, as_version=4)
+    cells = [c for c in nb.cells if c.cell_type == "code"]
+    (parameters,) = [c for c in cells if "parameters" in tags(c)]
+    assert "CD = 0.04" in parameters.source
+    parameters.source = parameters.source.replace("CD = 0.04", "CD = 0.05")
+    copy = tmp_path / "03_simulation.ipynb"
+    nbformat.write(nb, copy)
+    env = {**os.environ, "GLIDER_BATCH": "1", "GLIDER_BUILD": str(tmp_path / "build"),
+           "PYTHONPATH": str(ROOT)}
+    result = subprocess.run(
+        [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env", "-p", "no:cacheprovider",
+         "-q", "-rf", "-c", os.devnull, str(copy)],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300, check=False,
+    )
+    assert result.returncode == 1, result.stdout[-2000:]
+    failed = {int(n) for n in re.findall(r"FAILED \S*::Cell (\d+)", result.stdout)}
+    index = {k: c for k, c in enumerate(cells)}
+    number_cell = next(k for k, c in index.items() if 'print(f"equilibrium' in c.source)
+    imports_cell = next(k for k, c in index.items() if "import glider_helpers" in c.source)
+    assert number_cell in failed
+    assert imports_cell not in failed
+    assert not any("explore" in tags(index[k]) for k in failed)
+
+
+# --- notebook_tools ---------------------------------------------------------------------------
+@pytest.mark.parametrize(("text", "value"), [("3", 3), ("0.155", 0.155), ("True", True),
+                                             ("None", None), ("abc", "abc"), ("1e-3", 1e-3)])
+def test_parameter_values_are_read_as_papermill_reads_them(text, value):
+    assert notebook_tools.parse_value(text) == value
+
+
+def test_parameters_and_run_names():
+    parameters = notebook_tools.parse_parameters(["-p", "CD", "0.155", "-p", "CL", "5.746"])
+    assert parameters == {"CD": 0.155, "CL": 5.746}
+    assert notebook_tools.run_name("03_simulation", parameters) == "03_simulation__CD=0.155_CL=5.746"
+    with pytest.raises(SystemExit, match="-p NAME VALUE"):
+        notebook_tools.parse_parameters(["-p", "CD"])
+
+
+def test_unknown_parameters_are_refused():
+    with pytest.raises(SystemExit, match=r"unknown parameter.*CDD"):
+        notebook_tools.check_parameters(ROOT / "notebooks" / "03_simulation.ipynb", {"CDD": 1.0})
+
+
+def _widget_notebook(order):
+    ids = {"root": "a" * 32, "child": "b" * 32, "layout": "c" * 32}
+    models = {
+        "root": {"model_name": "VBoxModel", "state": {"children": [f"IPY_MODEL_{ids['child']}"]}},
+        "child": {"model_name": "SliderModel", "state": {"layout": f"IPY_MODEL_{ids['layout']}"}},
+        "layout": {"model_name": "LayoutModel", "state": {}},
+    }
+    nb = nbformat.v4.new_notebook()
+    cell = nbformat.v4.new_code_cell("x")
+    cell.outputs = [nbformat.v4.new_output(
+        "display_data", data={notebook_tools.WIDGET_VIEW: {"model_id": ids["root"]}})]
+    nb.cells = [cell]
+    nb.metadata["widgets"] = {notebook_tools.WIDGET_STATE: {
+        "state": {ids[k]: models[k] for k in order}}}
+    return nb
+
+
+def test_widget_ids_do_not_depend_on_the_order_models_arrive():
+    first = notebook_tools._rename_widget_ids(_widget_notebook(["root", "child", "layout"]))
+    second = notebook_tools._rename_widget_ids(_widget_notebook(["layout", "root", "child"]))
+    assert json.dumps(first.metadata) == json.dumps(second.metadata)
+    assert first.cells[0].outputs == second.cells[0].outputs
+    assert first.cells[0].outputs[0].data[notebook_tools.WIDGET_VIEW]["model_id"] == f"{1:032x}"
+
+
+def test_normalize_drops_run_metadata_and_is_idempotent(tmp_path):
+    path = tmp_path / "nb.ipynb"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1")])
+    nb.metadata["papermill"] = {"duration": 1.0}
+    nb.cells[0].metadata["execution"] = {"iopub.status.idle": "2026-12-12T11:00:00Z"}
+    nbformat.write(nb, path)
+    notebook_tools.normalize(path)
+    once = path.read_text()
+    notebook_tools.normalize(path)
+    assert path.read_text() == once
+    assert "papermill" not in once and "iopub" not in once
