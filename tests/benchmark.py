@@ -162,7 +162,7 @@ def main() -> int:
     print(header)
     for r in rows:
         def f(v, spec):
-            return "-" if v is None else format(v, spec)
+            return f"{'-':>10}" if v is None else format(v, spec)
         print(f"{r['case']:<22} {r['method']:<22} {r['step']:>9} {r['median_s']:>9.4f} {r['min_s']:>8.4f} "
               f"{r['max_s']:>8.4f} {r['steps_per_s']:>10.3g} {f(r['x_error_m'], '+10.3g')} "
               f"{f(r['peak_V_error'], '+10.2g')} {r['ratio_to_baseline']:>8.1f}"
