@@ -42,13 +42,17 @@ from sympy.printing.pycode import PythonCodePrinter
 __all__ = [
     "BUILD",
     "MODEL",
+    "RHO_SEA_LEVEL",
     "Claim",
+    "DragPolar",
     "Flight",
     "FrozenSolution",
     "Glider",
     "Ledger",
     "Peaks",
+    "SpeedPolar",
     "SymbolicModel",
+    "Touchdown",
     "damping_ratio",
     "eigenvalues",
     "equilibrium",
@@ -56,6 +60,7 @@ __all__ = [
     "frozen_equation",
     "halve_until",
     "jacobian",
+    "lumped",
     "max_errors",
     "observed_order",
     "oscillation_period",
@@ -68,6 +73,10 @@ __all__ = [
     "rhs",
     "save_figure",
     "simulate",
+    "speed_polar",
+    "touchdown",
+    "trim_for_speed",
+    "trimmed_glider",
     "use_style",
     "velocity_peaks",
     "wrap_angle",
@@ -1109,6 +1118,279 @@ def frozen_equation(
             )
         values[i] = u = u_new
     return FrozenSolution(np.arange(n + 1) * dt, values, "ok", "ok: reached t_end")
+
+
+# --------------------------------------------------------------------------
+# Physical coefficients and a drag polar (the report's Chapter 6 refinement)
+# --------------------------------------------------------------------------
+#: Sea-level air density of the ISA [kg/m**3].
+RHO_SEA_LEVEL = 1.225
+
+
+def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0) -> Any:
+    """A dimensionless lift or drag coefficient as the report's lumped one [kg/m].
+
+    The report writes a force as ``C V**2``; aerodynamics as ``1/2 rho S c V**2``,
+    so ``C = 1/2 rho S c``.
+
+    Parameters
+    ----------
+    coefficient : float or numpy.ndarray
+        Dimensionless coefficient c [-].
+    rho : float, optional
+        Air density [kg/m**3].
+    wing_area : float, optional
+        Wing area S [m**2] (Table 2.1: 10 m**2).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        ``1/2 rho S c`` [kg/m].
+    """
+    rho = _check_range("rho", rho, "kg/m**3", above=0.0)
+    wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0)
+    return 0.5 * rho * wing_area * np.asarray(coefficient, dtype=float)[()]
+
+
+@dataclasses.dataclass(frozen=True)
+class DragPolar:
+    """Parabolic drag polar ``c_D = c_D0 + c_L**2 / (pi e AR)`` (dimensionless).
+
+    Parameters
+    ----------
+    CD0 : float
+        Zero-lift drag coefficient [-], > 0.
+    e : float
+        Oswald efficiency factor [-], in (0, 1].
+    AR : float
+        Aspect ratio [-], > 0 (Table 2.1: 22.5).
+    """
+
+    CD0: float
+    e: float
+    AR: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "CD0", _check_range("CD0", self.CD0, "", above=0.0))
+        e = _check_range("e", self.e, "", above=0.0)
+        if e > 1.0:
+            raise ValueError(f"e must be in (0, 1]; got {e:g}")
+        object.__setattr__(self, "e", e)
+        object.__setattr__(self, "AR", _check_range("AR", self.AR, "", above=0.0))
+
+    @classmethod
+    def with_best_glide(cls, best_glide: float, e: float, AR: float) -> DragPolar:
+        """The polar whose maximum lift-to-drag ratio is ``best_glide``.
+
+        Parameters
+        ----------
+        best_glide : float
+            Maximum L/D [-], > 0.
+        e, AR : float
+            Oswald factor and aspect ratio [-].
+
+        Returns
+        -------
+        DragPolar
+            With ``c_D0 = pi e AR / (4 best_glide**2)``.
+        """
+        best_glide = _check_range("best_glide", best_glide, "", above=0.0)
+        return cls(math.pi * e * AR / (4 * best_glide**2), e, AR)
+
+    @property
+    def induced_factor(self) -> float:
+        """``k = 1 / (pi e AR)`` [-]."""
+        return 1.0 / (math.pi * self.e * self.AR)
+
+    def CD(self, CL: Any) -> Any:
+        """Drag coefficient [-] at lift coefficient ``CL`` [-]."""
+        return self.CD0 + self.induced_factor * np.asarray(CL, dtype=float) ** 2
+
+    def lift_to_drag(self, CL: Any) -> Any:
+        """Lift-to-drag ratio ``CL / CD`` [-]."""
+        return np.asarray(CL, dtype=float) / self.CD(CL)
+
+    @property
+    def CL_best_glide(self) -> float:
+        """Lift coefficient of the best glide, ``sqrt(c_D0 / k)`` [-]."""
+        return math.sqrt(self.CD0 / self.induced_factor)
+
+    @property
+    def CL_min_sink(self) -> float:
+        """Lift coefficient of the minimum sink rate, ``sqrt(3 c_D0 / k)`` [-]."""
+        return math.sqrt(3 * self.CD0 / self.induced_factor)
+
+    @property
+    def best_glide(self) -> float:
+        """Maximum lift-to-drag ratio [-]."""
+        return float(self.lift_to_drag(self.CL_best_glide))
+
+
+def trimmed_glider(
+    polar: DragPolar,
+    CL: float,
+    m: float = 390.0,
+    g: float = 9.81,
+    rho: float = RHO_SEA_LEVEL,
+    wing_area: float = 10.0,
+) -> Glider:
+    """The report's glider at a fixed trim: lumped coefficients from the polar.
+
+    Parameters
+    ----------
+    polar : DragPolar
+        Dimensionless drag polar.
+    CL : float
+        Trimmed (dimensionless) lift coefficient [-], > 0.
+    m, g : float, optional
+        Mass [kg] and gravity [m/s**2].
+    rho, wing_area : float, optional
+        Air density [kg/m**3] and wing area [m**2].
+
+    Returns
+    -------
+    Glider
+        With ``CL = 1/2 rho S c_L`` and ``CD = 1/2 rho S c_D(c_L)`` [kg/m].
+    """
+    CL = _check_range("CL", CL, "(dimensionless)", above=0.0)
+    return Glider(m=m, g=g, CD=float(lumped(polar.CD(CL), rho, wing_area)),
+                  CL=float(lumped(CL, rho, wing_area)))
+
+
+class SpeedPolar(NamedTuple):
+    """Steady glides: airspeed [m/s], sink rate [m/s, positive down], and L/D [-]."""
+
+    V: np.ndarray
+    sink: np.ndarray
+    lift_to_drag: np.ndarray
+
+
+def speed_polar(
+    polar: DragPolar,
+    CL: Any,
+    m: float = 390.0,
+    g: float = 9.81,
+    rho: float = RHO_SEA_LEVEL,
+    wing_area: float = 10.0,
+) -> SpeedPolar:
+    """Sink rate against airspeed of the steady glide, trim by trim.
+
+    Each trim is the model's equilibrium (:func:`equilibrium`, from sympy) with
+    the lumped coefficients of :func:`trimmed_glider`; the sink rate is
+    ``-V_eq sin(theta_eq)``.
+
+    Parameters
+    ----------
+    polar : DragPolar
+        Dimensionless drag polar.
+    CL : array_like
+        Trimmed lift coefficients [-].
+    m, g, rho, wing_area : float, optional
+        Mass [kg], gravity [m/s**2], air density [kg/m**3], wing area [m**2].
+
+    Returns
+    -------
+    SpeedPolar
+    """
+    V, sink, ratio = [], [], []
+    for c in np.atleast_1d(np.asarray(CL, dtype=float)):
+        glider = trimmed_glider(polar, float(c), m, g, rho, wing_area)
+        V_eq, theta_eq = equilibrium(glider)
+        V.append(V_eq)
+        sink.append(-V_eq * math.sin(theta_eq))
+        ratio.append(glider.lift_to_drag)
+    return SpeedPolar(np.array(V), np.array(sink), np.array(ratio))
+
+
+def trim_for_speed(
+    polar: DragPolar,
+    V: float,
+    m: float = 390.0,
+    g: float = 9.81,
+    rho: float = RHO_SEA_LEVEL,
+    wing_area: float = 10.0,
+) -> float:
+    """The trimmed lift coefficient whose steady glide flies at airspeed ``V``.
+
+    Parameters
+    ----------
+    polar : DragPolar
+        Dimensionless drag polar.
+    V : float
+        Airspeed [m/s], > 0.
+    m, g, rho, wing_area : float, optional
+        Mass [kg], gravity [m/s**2], air density [kg/m**3], wing area [m**2].
+
+    Returns
+    -------
+    float
+        c_L [-], found by root finding on the model's equilibrium speed.
+    """
+    V = _check_range("V", V, "m/s", above=0.0)
+
+    def excess(c: float) -> float:
+        return speed_polar(polar, [c], m, g, rho, wing_area).V[0] - V
+
+    low, high = 1e-4, 10.0
+    if not excess(low) > 0 > excess(high):
+        raise ValueError(f"V must be a steady-glide speed for c_L in [{low:g}, {high:g}]; got {V:g}")
+    return float(brentq(excess, low, high, xtol=1e-14))
+
+
+class Touchdown(NamedTuple):
+    """Where a flight meets the ground y = 0: time [s], range [m], speed [m/s]."""
+
+    t: float
+    x: float
+    V: float
+
+
+def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
+    """The first crossing of the height ``ground`` from above, interpolated.
+
+    For the reference the crossing is the root of y(t) of its dense output;
+    for a fixed-step flight, linear interpolation between the two samples
+    around it (exact for a straight glide).
+
+    Parameters
+    ----------
+    flight : Flight
+        A single flight that starts above ``ground``.
+    ground : float, optional
+        Height of the ground [m].
+
+    Returns
+    -------
+    Touchdown
+
+    Raises
+    ------
+    ValueError
+        If the flight does not reach the ground.
+    """
+    if flight.is_batch:
+        raise ValueError("touchdown needs a single flight; use flight.member(i)")
+    y = np.asarray(flight.y) - ground
+    below = np.flatnonzero(y <= 0)
+    if y[0] <= 0:
+        raise ValueError(f"the flight starts at y = {flight.y[0]:g} m, not above the ground")
+    if below.size == 0:
+        raise ValueError(
+            f"the flight ends at y = {flight.y[-1]:.4g} m, above the ground at {ground:g} m: "
+            "fly longer (t_end)"
+        )
+    k = int(below[0])
+    t0, t1 = float(flight.t[k - 1]), float(flight.t[k])
+    if flight.dense is not None:
+        dense = flight.dense
+        t_hit = t1 if y[k] == 0 else brentq(lambda t: dense(t)[3] - ground, t0, t1, xtol=1e-12)
+        V_hit, _, x_hit, _ = dense(t_hit)
+        return Touchdown(float(t_hit), float(x_hit), float(V_hit))
+    fraction = y[k - 1] / (y[k - 1] - y[k])
+    def between(a: np.ndarray) -> float:
+        return float(a[k - 1] + fraction * (a[k] - a[k - 1]))
+    return Touchdown(t0 + fraction * (t1 - t0), between(np.asarray(flight.x)),
+                     between(np.asarray(flight.V)))
 
 
 # --------------------------------------------------------------------------
