@@ -31,7 +31,8 @@ def notebook(request):
 
 def test_there_are_the_chapter_notebooks():
     names = [p.stem for p in NOTEBOOKS]
-    assert names[:4] == ["01_data", "02_step_size", "03_simulation", "04_validation"]
+    assert names[:5] == ["01_data", "02_step_size", "03_simulation", "04_validation",
+                         "05_refinement"]
 
 
 def test_one_parameters_cell_of_literals_with_units(notebook):
