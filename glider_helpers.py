@@ -50,6 +50,7 @@ __all__ = [
     "Glider",
     "Ledger",
     "Peaks",
+    "Sailplane",
     "SpeedPolar",
     "SymbolicModel",
     "Touchdown",
@@ -73,10 +74,7 @@ __all__ = [
     "rhs",
     "save_figure",
     "simulate",
-    "speed_polar",
     "touchdown",
-    "trim_for_speed",
-    "trimmed_glider",
     "use_style",
     "velocity_peaks",
     "wrap_angle",
@@ -1226,37 +1224,6 @@ class DragPolar:
         return float(self.lift_to_drag(self.CL_best_glide))
 
 
-def trimmed_glider(
-    polar: DragPolar,
-    CL: float,
-    m: float = 390.0,
-    g: float = 9.81,
-    rho: float = RHO_SEA_LEVEL,
-    wing_area: float = 10.0,
-) -> Glider:
-    """The report's glider at a fixed trim: lumped coefficients from the polar.
-
-    Parameters
-    ----------
-    polar : DragPolar
-        Dimensionless drag polar.
-    CL : float
-        Trimmed (dimensionless) lift coefficient [-], > 0.
-    m, g : float, optional
-        Mass [kg] and gravity [m/s**2].
-    rho, wing_area : float, optional
-        Air density [kg/m**3] and wing area [m**2].
-
-    Returns
-    -------
-    Glider
-        With ``CL = 1/2 rho S c_L`` and ``CD = 1/2 rho S c_D(c_L)`` [kg/m].
-    """
-    CL = _check_range("CL", CL, "(dimensionless)", above=0.0)
-    return Glider(m=m, g=g, CD=float(lumped(polar.CD(CL), rho, wing_area)),
-                  CL=float(lumped(CL, rho, wing_area)))
-
-
 class SpeedPolar(NamedTuple):
     """Steady glides: airspeed [m/s], sink rate [m/s, positive down], and L/D [-]."""
 
@@ -1265,76 +1232,105 @@ class SpeedPolar(NamedTuple):
     lift_to_drag: np.ndarray
 
 
-def speed_polar(
-    polar: DragPolar,
-    CL: Any,
-    m: float = 390.0,
-    g: float = 9.81,
-    rho: float = RHO_SEA_LEVEL,
-    wing_area: float = 10.0,
-) -> SpeedPolar:
-    """Sink rate against airspeed of the steady glide, trim by trim.
+@dataclasses.dataclass(frozen=True)
+class Sailplane:
+    """A glider described physically: drag polar, mass, gravity, air, wing area.
 
-    Each trim is the model's equilibrium (:func:`equilibrium`, from sympy) with
-    the lumped coefficients of :func:`trimmed_glider`; the sink rate is
-    ``-V_eq sin(theta_eq)``.
+    Holding a trim (a fixed c_L) turns it into the report's model with lumped
+    coefficients ``C = 1/2 rho S c`` (:meth:`glider`).
 
     Parameters
     ----------
     polar : DragPolar
         Dimensionless drag polar.
-    CL : array_like
-        Trimmed lift coefficients [-].
-    m, g, rho, wing_area : float, optional
-        Mass [kg], gravity [m/s**2], air density [kg/m**3], wing area [m**2].
-
-    Returns
-    -------
-    SpeedPolar
+    m : float
+        Mass [kg], > 0.
+    g : float
+        Gravitational acceleration [m/s**2], > 0.
+    rho : float
+        Air density [kg/m**3], > 0.
+    wing_area : float
+        Wing area S [m**2], > 0 (Table 2.1: 10 m**2).
     """
-    V, sink, ratio = [], [], []
-    for c in np.atleast_1d(np.asarray(CL, dtype=float)):
-        glider = trimmed_glider(polar, float(c), m, g, rho, wing_area)
-        V_eq, theta_eq = equilibrium(glider)
-        V.append(V_eq)
-        sink.append(-V_eq * math.sin(theta_eq))
-        ratio.append(glider.lift_to_drag)
-    return SpeedPolar(np.array(V), np.array(sink), np.array(ratio))
 
+    polar: DragPolar
+    m: float = 390.0
+    g: float = 9.81
+    rho: float = RHO_SEA_LEVEL
+    wing_area: float = 10.0
 
-def trim_for_speed(
-    polar: DragPolar,
-    V: float,
-    m: float = 390.0,
-    g: float = 9.81,
-    rho: float = RHO_SEA_LEVEL,
-    wing_area: float = 10.0,
-) -> float:
-    """The trimmed lift coefficient whose steady glide flies at airspeed ``V``.
+    def __post_init__(self) -> None:
+        if not isinstance(self.polar, DragPolar):
+            raise ValueError(f"polar must be a DragPolar; got {_describe(self.polar)}")
+        for name, unit in (("m", "kg"), ("g", "m/s**2"), ("rho", "kg/m**3"), ("wing_area", "m**2")):
+            object.__setattr__(self, name, _check_range(name, getattr(self, name), unit, above=0.0))
 
-    Parameters
-    ----------
-    polar : DragPolar
-        Dimensionless drag polar.
-    V : float
-        Airspeed [m/s], > 0.
-    m, g, rho, wing_area : float, optional
-        Mass [kg], gravity [m/s**2], air density [kg/m**3], wing area [m**2].
+    def glider(self, CL: float) -> Glider:
+        """The report's glider at trim ``CL``.
 
-    Returns
-    -------
-    float
-        c_L [-], found by root finding on the model's equilibrium speed.
-    """
-    V = _check_range("V", V, "m/s", above=0.0)
+        Parameters
+        ----------
+        CL : float
+            Trimmed (dimensionless) lift coefficient [-], > 0.
 
-    def excess(c: float) -> float:
-        return speed_polar(polar, [c], m, g, rho, wing_area).V[0] - V
+        Returns
+        -------
+        Glider
+            With ``CL = 1/2 rho S c_L`` and ``CD = 1/2 rho S c_D(c_L)`` [kg/m].
+        """
+        CL = _check_range("CL", CL, "(dimensionless)", above=0.0)
+        return Glider(m=self.m, g=self.g,
+                      CD=float(lumped(self.polar.CD(CL), self.rho, self.wing_area)),
+                      CL=float(lumped(CL, self.rho, self.wing_area)))
 
-    low, high = 1e-4, 10.0
-    if not excess(low) > 0 > excess(high):
-        raise ValueError(f"V must be a steady-glide speed for c_L in [{low:g}, {high:g}]; got {V:g}")
-    return float(brentq(excess, low, high, xtol=1e-14))
+    def speed_polar(self, CL: Any) -> SpeedPolar:
+        """Sink rate against airspeed of the steady glide, trim by trim.
+
+        Each trim is the model's equilibrium (:func:`equilibrium`, from sympy);
+        the sink rate is ``-V_eq sin(theta_eq)``.
+
+        Parameters
+        ----------
+        CL : array_like
+            Trimmed lift coefficients [-].
+
+        Returns
+        -------
+        SpeedPolar
+        """
+        V, sink, ratio = [], [], []
+        for c in np.atleast_1d(np.asarray(CL, dtype=float)):
+            glider = self.glider(float(c))
+            V_eq, theta_eq = equilibrium(glider)
+            V.append(V_eq)
+            sink.append(-V_eq * math.sin(theta_eq))
+            ratio.append(glider.lift_to_drag)
+        return SpeedPolar(np.array(V), np.array(sink), np.array(ratio))
+
+    def trim_for_speed(self, V: float) -> float:
+        """The trimmed lift coefficient whose steady glide flies at airspeed ``V``.
+
+        Parameters
+        ----------
+        V : float
+            Airspeed [m/s], > 0.
+
+        Returns
+        -------
+        float
+            c_L [-], found by root finding on the model's equilibrium speed.
+        """
+        V = _check_range("V", V, "m/s", above=0.0)
+
+        def excess(c: float) -> float:
+            return self.speed_polar([c]).V[0] - V
+
+        low, high = 1e-4, 10.0
+        if not excess(low) > 0 > excess(high):
+            raise ValueError(
+                f"V must be a steady-glide speed for c_L in [{low:g}, {high:g}]; got {V:g}"
+            )
+        return float(brentq(excess, low, high, xtol=1e-14))
 
 
 class Touchdown(NamedTuple):

@@ -8,6 +8,7 @@ import pytest
 import glider_helpers as gh
 
 POLAR = gh.DragPolar.with_best_glide(37.0, e=0.9, AR=22.5)
+CIRRUS = gh.Sailplane(POLAR, m=390.0)
 
 
 def test_lumped_is_half_rho_S_c():
@@ -23,21 +24,21 @@ def test_best_glide_is_37_by_construction():
 
 
 def test_best_glide_at_the_computed_speed():
-    glide = gh.speed_polar(POLAR, [POLAR.CL_best_glide])
+    glide = CIRRUS.speed_polar([POLAR.CL_best_glide])
     assert glide.V[0] / glide.sink[0] == pytest.approx(37.0 * math.sqrt(1 + 1 / 37.0**2), rel=1e-9)
-    speeds = gh.speed_polar(POLAR, np.linspace(0.3, 1.6, 2001))
+    speeds = CIRRUS.speed_polar(np.linspace(0.3, 1.6, 2001))
     best = np.argmax(speeds.V / speeds.sink)
     assert speeds.V[best] == pytest.approx(glide.V[0], rel=1e-3)
 
 
 def test_min_sink_is_the_smallest_sink():
-    speeds = gh.speed_polar(POLAR, np.linspace(0.5, 2.5, 4001))
-    assert speeds.sink.min() == pytest.approx(gh.speed_polar(POLAR, [POLAR.CL_min_sink]).sink[0],
+    speeds = CIRRUS.speed_polar(np.linspace(0.5, 2.5, 4001))
+    assert speeds.sink.min() == pytest.approx(CIRRUS.speed_polar([POLAR.CL_min_sink]).sink[0],
                                               rel=1e-6)
 
 
 def test_steady_glide_at_trim_is_a_fixed_point_of_the_refined_model():
-    glider = gh.trimmed_glider(POLAR, 0.8)
+    glider = CIRRUS.glider(0.8)
     V_eq, theta_eq = gh.equilibrium(glider)
     dV, dtheta, _, _ = gh.rhs(glider, V_eq, theta_eq)
     assert abs(dV) < 1e-10
@@ -47,10 +48,10 @@ def test_steady_glide_at_trim_is_a_fixed_point_of_the_refined_model():
 
 
 def test_trim_for_speed_inverts_the_speed_polar():
-    cL = gh.trim_for_speed(POLAR, 93 / 3.6)
-    assert gh.speed_polar(POLAR, [cL]).V[0] == pytest.approx(93 / 3.6, rel=1e-12)
+    cL = CIRRUS.trim_for_speed(93 / 3.6)
+    assert CIRRUS.speed_polar([cL]).V[0] == pytest.approx(93 / 3.6, rel=1e-12)
     with pytest.raises(ValueError, match="steady-glide speed"):
-        gh.trim_for_speed(POLAR, 1e4)
+        CIRRUS.trim_for_speed(1e4)
 
 
 def test_polar_rejects_bad_values():
@@ -59,12 +60,16 @@ def test_polar_rejects_bad_values():
     with pytest.raises(ValueError, match="CD0 must be > 0"):
         gh.DragPolar(0.0, 0.9, 22.5)
     with pytest.raises(ValueError, match="CL must be > 0"):
-        gh.trimmed_glider(POLAR, -0.1)
+        CIRRUS.glider(-0.1)
+    with pytest.raises(ValueError, match="rho must be > 0"):
+        gh.Sailplane(POLAR, rho=0.0)
+    with pytest.raises(ValueError, match="polar must be a DragPolar"):
+        gh.Sailplane(0.9)
 
 
 @pytest.mark.parametrize("dt", [0.3, 1.0, 2.5])  # s; RK4 is unstable for dt > 2.8/omega
 def test_touchdown_is_exact_for_a_straight_glide(dt):
-    glider = gh.trimmed_glider(POLAR, POLAR.CL_best_glide)
+    glider = CIRRUS.glider(POLAR.CL_best_glide)
     V_eq, theta_eq = gh.equilibrium(glider)
     flight = gh.simulate(glider, V_eq, theta_eq, 2000.0, dt, "rk4", y0=1000.0)
     hit = gh.touchdown(flight)
@@ -74,7 +79,7 @@ def test_touchdown_is_exact_for_a_straight_glide(dt):
 
 
 def test_touchdown_of_the_reference_uses_its_dense_output():
-    glider = gh.trimmed_glider(POLAR, 0.6)
+    glider = CIRRUS.glider(0.6)
     flight = gh.reference(glider, 30.0, 0.0, 2000.0, y0=1000.0)
     hit = gh.touchdown(flight)
     assert flight.dense(hit.t)[3] == pytest.approx(0.0, abs=1e-8)
@@ -82,6 +87,6 @@ def test_touchdown_of_the_reference_uses_its_dense_output():
 
 
 def test_touchdown_needs_a_landing():
-    glider = gh.trimmed_glider(POLAR, 0.6)
+    glider = CIRRUS.glider(0.6)
     with pytest.raises(ValueError, match="fly longer"):
         gh.touchdown(gh.simulate(glider, 30.0, 0.0, 10.0, 0.5, y0=1000.0))
