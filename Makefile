@@ -65,8 +65,10 @@ report: $(STAMP) ## Execute every notebook into build/notebooks/, render build/r
 	    --execution-timeout 900 --progress-bar \
 	    || { echo "make report: notebook $$name failed, in the cell shown above" >&2; exit 1; }; \
 	done
+	@# Offline reading: plain-text (unicode) maths before LaTeX, which needs MathJax from the web.
 	$(BIN)/jupyter nbconvert --to html --no-input --log-level WARN \
 	  --TagRemovePreprocessor.enabled=True --TagRemovePreprocessor.remove_cell_tags=explore \
+	  $(foreach mime,text/html text/markdown image/png text/plain text/latex,--NbConvertBase.display_data_priority=$(mime)) \
 	  --output-dir build/report build/notebooks/*.ipynb
 	$(BIN)/python tests/notebook_tools.py index
 	@echo "open build/report/index.html"

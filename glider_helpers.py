@@ -1821,7 +1821,12 @@ LABELS = {
 
 
 def use_style() -> None:
-    """Set the figure style used by every notebook (one place for rcParams)."""
+    """Set the figure and printing style of every notebook (one place for rcParams).
+
+    Also turns on sympy's pretty printing, so that a displayed expression has a
+    readable plain-text form (unicode) beside its LaTeX, for offline HTML.
+    """
+    sp.init_printing(use_unicode=True)
     plt.rcParams.update({
         "figure.figsize": (7.0, 4.0),
         "figure.dpi": 100,
