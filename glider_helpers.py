@@ -1617,6 +1617,13 @@ class Claim:
     tolerance: float | None
     note: str
 
+    @property
+    def verdict_text(self) -> str:
+        """The verdict with the size of a difference, e.g. ``"differs (+165 m)"``."""
+        if self.verdict == "differs" and self.difference is not None:
+            return f"differs ({self.difference:+.3g} {self.unit})".replace(" )", ")")
+        return self.verdict
+
 
 class Ledger:
     """The reproduction table of one notebook, shown and saved as computed.
@@ -1730,12 +1737,9 @@ class Ledger:
 
         cells = []
         for r in self.rows:
-            verdict = r.verdict
-            if verdict == "differs":
-                verdict = f"differs ({r.difference:+.3g} {r.unit})".replace(" )", ")")
             cells.append([r.id, r.section, r.claim, r.unit, r.report or "n/a",
                           number(r.reproduced, r.report), number(r.reference, r.report),
-                          verdict, r.note])
+                          r.verdict_text, r.note])
         return cells
 
     HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)",

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import nbformat
 
+import glider_helpers as gh
+
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
 BUILD = ROOT / "build"
@@ -227,7 +229,6 @@ def command_sweep(_words: list[str]) -> int:
 # --------------------------------------------------------------------------
 # The report index
 # --------------------------------------------------------------------------
-VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
 SUMMARY = (
     "The 2017 MathMod (TU Delft) report <em>Investigation of Gliders Trajectory</em> models a "
     "glider as a point mass in a vertical plane (its equations 2.1&ndash;2.4), sizes Euler's "
@@ -264,7 +265,7 @@ def command_index(_words: list[str]) -> int:
     ledgers = sorted((BUILD / "ledger").glob("*.json"))
     chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
     all_rows = [(name, row) for name, rows in chapters for row in rows]
-    counts = {v: sum(row["verdict"] == v for _, row in all_rows) for v in VERDICTS}
+    counts = {v: sum(row["verdict"] == v for _, row in all_rows) for v in gh.VERDICTS}
     out = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
@@ -282,11 +283,10 @@ def command_index(_words: list[str]) -> int:
         out += [f'<h3><a href="{name}.html">{html.escape(name)}</a></h3>', "<table><tr>"]
         out += [f"<th>{html.escape(h)}</th>" for h in header] + ["</tr>"]
         for row in rows:
-            verdict = row["verdict"]
-            if verdict == "differs" and row.get("difference") is not None:
-                verdict = f"differs ({row['difference']:+.3g} {row['unit']})"
-            cells = (row["id"], row["section"], row["claim"], row["unit"], row["report"] or "n/a",
-                     _number(row["reproduced"]), _number(row["reference"]), verdict, row["note"])
+            claim = gh.Claim(**row)
+            cells = (claim.id, claim.section, claim.claim, claim.unit, claim.report or "n/a",
+                     _number(claim.reproduced), _number(claim.reference), claim.verdict_text,
+                     claim.note)
             css = row["verdict"].replace(" ", "-").replace("/", "-")
             out.append(f'<tr class="{css}">' + "".join(f"<td>{html.escape(str(c))}</td>"
                                                        for c in cells) + "</tr>")
