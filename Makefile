@@ -51,7 +51,7 @@ notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (s
 	done
 
 lab: $(STAMP) ## Start JupyterLab on notebooks/
-	$(BIN)/jupyter lab --notebook-dir=notebooks
+	$(BIN)/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
 lint: $(STAMP) ## ruff over the helper, the tests and the notebooks
 	$(BIN)/ruff check glider_helpers.py tests $(NOTEBOOKS)
