@@ -261,6 +261,46 @@ def _title(notebook: Path) -> str:
     return notebook.stem
 
 
+DEFAULT_ALT = "No description has been provided for this image"
+TITLE = re.compile(r"""(?:set_title|suptitle)\(f?(["'])(.+?)\1""")
+
+
+def _alt_texts(notebook: Path) -> list[str]:
+    """One description per image the HTML shows, in order (explore cells are removed)."""
+    texts = []
+    for cell in nbformat.read(notebook, as_version=4).cells:
+        if cell.cell_type != "code" or "explore" in cell.metadata.get("tags", []):
+            continue
+        titles = [re.sub(r"\{[^}]*\}", "…", m.group(2)) for m in TITLE.finditer(cell.source)]
+        for output in cell.get("outputs", []):
+            if "image/png" not in output.get("data", {}):
+                continue
+            latex = output["data"].get("text/latex", "")
+            if titles:
+                # Titles in source order; a loop drawing several figures reuses the last.
+                texts.append(titles.pop(0) if len(titles) > 1 else titles[0])
+            elif latex:  # a sympy expression: its LaTeX source is the usual alt text
+                texts.append(latex.strip("$ \n").removeprefix("\\displaystyle").strip())
+            else:
+                texts.append(f"figure of {notebook.stem}")
+    return texts
+
+
+def add_alt_text(page: Path, notebook: Path) -> None:
+    """Give the images of a rendered chapter the figure titles (or formulas) as alt text."""
+    from bs4 import BeautifulSoup
+
+    soup = BeautifulSoup(page.read_text(encoding="utf-8"), features="html.parser")
+    images = [img for img in soup.select(".jp-RenderedImage img")]
+    texts = _alt_texts(notebook)
+    if len(images) != len(texts):
+        return  # the layout is not what this expects: keep nbconvert's default text
+    for img, text in zip(images, texts, strict=True):
+        if img.get("alt") in (None, DEFAULT_ALT):
+            img["alt"] = text
+    page.write_text(str(soup), encoding="utf-8")
+
+
 def command_index(_words: list[str]) -> int:
     ledgers = sorted((BUILD / "ledger").glob("*.json"))
     chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
@@ -303,6 +343,10 @@ def command_index(_words: list[str]) -> int:
             "</body></html>"]
     report = BUILD / "report"
     report.mkdir(parents=True, exist_ok=True)
+    for page in sorted(report.glob("[0-9]*.html")):
+        executed = BUILD / "notebooks" / f"{page.stem}.ipynb"
+        if executed.exists():
+            add_alt_text(page, executed)
     (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
     with (BUILD / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
         fields = ["notebook", "id", "section", "claim", "unit", "report", "reproduced",

@@ -167,3 +167,20 @@ def test_normalize_drops_run_metadata_and_is_idempotent(tmp_path):
     notebook_tools.normalize(path)
     assert path.read_text() == once
     assert "papermill" not in once and "iopub" not in once
+
+
+def test_report_images_get_their_figure_titles_as_alt_text(tmp_path):
+    nb = nbformat.v4.new_notebook()
+    figure = nbformat.v4.new_code_cell('_ = ax.set_title(f"Figure 9.9: V(0) = {V0:g} m/s")')
+    figure.outputs = [nbformat.v4.new_output(
+        "display_data", data={"image/png": "iVBOR", "text/plain": "<Figure size 700x400>"})]
+    formula = nbformat.v4.new_code_cell("display(eq)")
+    formula.outputs = [nbformat.v4.new_output(
+        "display_data", data={"image/png": "iVBOR", "text/plain": "V = 1",
+                              "text/latex": "$\\displaystyle V = 1$"})]
+    explorer = nbformat.v4.new_code_cell('gh.explore(f)', metadata={"tags": ["explore"]})
+    explorer.outputs = [nbformat.v4.new_output("display_data", data={"image/png": "iVBOR"})]
+    nb.cells = [figure, formula, explorer]
+    path = tmp_path / "99_test.ipynb"
+    nbformat.write(nb, path)
+    assert notebook_tools._alt_texts(path) == ["Figure 9.9: V(0) = … m/s", "V = 1"]
