@@ -84,6 +84,8 @@ __all__ = [
 MAX_STORAGE_BYTES = 1 << 30
 
 METHODS = ("euler", "rk4")
+#: Right-hand-side evaluations per fixed step of each method.
+EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
 STATUSES = ("ok", "stalled", "diverged")
 
 
@@ -577,13 +579,15 @@ def equilibrium(glider: Glider) -> tuple[float, float]:
     return float(V_eq), float(theta_eq)
 
 
-def jacobian(glider: Glider) -> np.ndarray:
-    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at the equilibrium.
+def jacobian(glider: Glider, V: float | None = None, theta: float | None = None) -> np.ndarray:
+    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta), by default at the equilibrium.
 
     Parameters
     ----------
     glider : Glider
         Parameters.
+    V, theta : float, optional
+        The state [m/s, rad] to evaluate it at; the equilibrium when omitted.
 
     Returns
     -------
@@ -592,7 +596,9 @@ def jacobian(glider: Glider) -> np.ndarray:
         [dtheta'/dV [rad/m], dtheta'/dtheta [1/s]]]``.
     """
     V_eq, theta_eq = equilibrium(glider)
-    return np.asarray(_jacobian_numeric()(V_eq, theta_eq, *glider.values), dtype=float)
+    V = V_eq if V is None else V
+    theta = theta_eq if theta is None else theta
+    return np.asarray(_jacobian_numeric()(V, theta, *glider.values), dtype=float)
 
 
 def eigenvalues(glider: Glider) -> np.ndarray:
@@ -757,7 +763,7 @@ class Flight:
             glider=self.glider, V0=float(self.V0[index]), theta0=float(self.theta0[index]),
             t_end=self.t_end, dt=self.dt, method=self.method, x0=float(self.x0[index]),
             y0=float(self.y0[index]), sample_every=every, steps=steps,
-            rhs_evaluations=steps * (1 if self.method == "euler" else 4),
+            rhs_evaluations=steps * EVALUATIONS_PER_STEP[self.method],
             final=self.final[:, index].copy(),
         )
 
@@ -869,7 +875,7 @@ def simulate(
             f"of stored arrays (limit {MAX_STORAGE_BYTES / 2**30:.0f} GiB): use a larger dt, "
             "fewer flights, or sample_every=k to keep every k-th step (None: the final state only)"
         )
-    evals_per_step = 1 if method == "euler" else 4
+    evals_per_step = EVALUATIONS_PER_STEP[method]
     common = dict(glider=glider, t_end=t_end, dt=dt, method=method,
                   sample_every=sample_every)
     if not batch:
@@ -1036,6 +1042,15 @@ class FrozenSolution(NamedTuple):
     message: str
 
 
+@cache
+def _frozen_rhs(variable: str) -> Callable[..., float]:
+    """Equation 2.1 (``"V"``) or 2.2 (``"theta"``) as f(evolving, held, m, g, C_D, C_L)."""
+    evolving = getattr(MODEL, variable)
+    held = MODEL.theta if variable == "V" else MODEL.V
+    row = 0 if variable == "V" else 1
+    return sp.lambdify((evolving, held, *MODEL.parameters), MODEL.rhs[row], "math")
+
+
 def frozen_equation(
     glider: Glider,
     variable: str,
@@ -1083,11 +1098,8 @@ def frozen_equation(
     else:
         initial = float(_check_initial("V0", initial, "m/s", positive=True))
         frozen = float(_check_initial("theta", frozen, "rad", positive=False))
-    evolving = getattr(MODEL, variable)
-    held = MODEL.theta if variable == "V" else MODEL.V
-    row = 0 if variable == "V" else 1
-    f = sp.lambdify((evolving, *MODEL.parameters), MODEL.rhs[row].subs(held, frozen), "math")
-    params = glider.values
+    f = _frozen_rhs(variable)
+    params = (frozen, *glider.values)
     # Only the speed can leave the model (theta is unbounded, V must stay > 0).
     lowest = 0.0 if variable == "V" else -math.inf
     if dt is None:

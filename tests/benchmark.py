@@ -150,7 +150,7 @@ def main() -> int:
             batch, times = timed(run, repeats=REPEATS if size == 1_000 or method == "euler" else 3)
             flight_steps = size * n_batch
             record(f"batch of {size}, {BATCH_T_END:g} s", f"gh {method}", "1/64 s", times,
-                   flight_steps, flight_steps * (1 if method == "euler" else 4), None,
+                   flight_steps, flight_steps * gh.EVALUATIONS_PER_STEP[method], None,
                    (flight_steps / statistics.median(times)) / base_rate, peak_memory(run))
             rows[-1]["statuses"] = {s: int(n) for s, n in zip(*np.unique(batch.status, return_counts=True),
                                                                 strict=True)}
