@@ -8,24 +8,37 @@ vertical plane::
     dx/dt = V cos(theta)                              (2.3)
     dy/dt = V sin(theta)                              (2.4)
 
-with speed ``V`` [m/s], flight-path angle ``theta`` [rad] (positive nose up),
-horizontal position ``x`` [m] and height ``y`` [m].  ``C_D`` and ``C_L`` are the
-report's *lumped* coefficients in kg/m (a force is ``C * V**2``), ``m`` is the
-mass [kg] and ``g`` the gravitational acceleration [m/s**2].  Time is in s.
+with speed ``V`` [m/s], flight-path angle ``theta`` [rad] (the angle of the
+velocity above the horizon, positive climbing), horizontal position ``x`` [m]
+and height ``y`` [m].  ``C_D`` and ``C_L`` are the report's *lumped*
+coefficients in kg/m (a force is ``C * V**2``), ``m`` is the mass [kg] and
+``g`` the gravitational acceleration [m/s**2].  Time is in s.
 
 Everything numeric in this module -- the right-hand side used by the
 integrators, the equilibrium, the Jacobian and its eigenvalues -- is derived
 from the sympy expressions in :data:`MODEL`, so the model is changed in one
 place.  Import it as ``import glider_helpers as gh``.
+
+Every public function checks its input: a bad value raises a ``ValueError``
+that names the parameter and the accepted range; a flight that leaves the
+model (its speed would reach zero, or its state stops being finite) ends
+with a status and a message, never with NaN, inf or a warning.
+
+The module reads top to bottom: the model (sympy) -> input checks ->
+flights (steps, driver, reference) -> analysis -> refinement (drag polar,
+sailplane, touchdown) -> reproduction ledger -> plots.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import json
 import math
 import numbers
 import os
-from array import array
+import re
+import types
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
@@ -43,20 +56,15 @@ __all__ = [
     "BUILD",
     "MODEL",
     "RHO_SEA_LEVEL",
-    "Claim",
     "DragPolar",
     "Flight",
-    "FrozenSolution",
     "Glider",
     "Ledger",
-    "Peaks",
     "Sailplane",
-    "SpeedPolar",
-    "SymbolicModel",
-    "Touchdown",
     "damping_ratio",
     "eigenvalues",
     "equilibrium",
+    "euler_step",
     "explore",
     "frozen_equation",
     "halve_until",
@@ -72,6 +80,7 @@ __all__ = [
     "plot_trajectory",
     "reference",
     "rhs",
+    "rk4_step",
     "save_figure",
     "simulate",
     "touchdown",
@@ -80,18 +89,33 @@ __all__ = [
     "wrap_angle",
 ]
 
-#: Largest memory [bytes] that the stored arrays of one simulation may need.
-MAX_STORAGE_BYTES = 1 << 30
-
+#: Status of a flight: it reached its end, the next step (or an RK4 stage)
+#: would take the speed to V <= 0 where the model is singular, or the state
+#: stopped being finite.
+STATUSES = ("ok", "zero_speed", "diverged")
 METHODS = ("euler", "rk4")
 #: Right-hand-side evaluations per fixed step of each method.
 EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
-STATUSES = ("ok", "stalled", "diverged")
+#: Largest memory [bytes] that one flight computation may need.
+MAX_MEMORY_BYTES = 1 << 30
+#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
+MAX_FLIGHT_STEPS = 200_000_000
+#: Largest number of right-hand-side evaluations of one converged solution.
+MAX_REFERENCE_EVALUATIONS = 5_000_000
+#: Accepted range of m, g and C_L, and the upper end for C_D: within it no
+#: quantity the model derives (V_eq, the Jacobian, its eigenvalues) overflows.
+PARAMETER_RANGE = (1e-12, 1e12)
+
+# The round-off probe (tests/notebook_tools.py probe) sets this: g is then
+# scaled by 1 + 2**-48, which moves only the last bits of every result, so
+# that a stored output printing round-off shows up as a changed number.
+_G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in ("", "0") else 1.0
 
 
-# --------------------------------------------------------------------------
-# The model, symbolically
-# --------------------------------------------------------------------------
+# ==========================================================================
+# 1. The model, symbolically.
+#    Equations 2.1-2.4 in sympy and what sympy derives from them; uses nothing else here.
+# ==========================================================================
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:
     """The report's equations 2.1-2.4 and what sympy derives from them.
@@ -142,14 +166,7 @@ class SymbolicModel:
         return (self.m, self.g, self.C_D, self.C_L)
 
     def equations(self) -> list[sp.Eq]:
-        """Equations 2.1-2.4 as ``sympy.Eq`` objects, for display.
-
-        Returns
-        -------
-        list of sympy.Eq
-            ``m dV/dt = ...``, ``m V dtheta/dt = ...``, ``dx/dt = ...``,
-            ``dy/dt = ...`` written as in the report.
-        """
+        """Equations 2.1-2.4 as ``sympy.Eq`` objects, written as in the report, for display."""
         t = sp.Symbol("t")
         d = {s: sp.Derivative(sp.Function(s.name)(t), t) for s in self.state}
         return [
@@ -194,87 +211,149 @@ def _derive_model() -> SymbolicModel:
 MODEL = _derive_model()
 
 
-# --------------------------------------------------------------------------
-# Input checking
-# --------------------------------------------------------------------------
+class _SquarePrinter(PythonCodePrinter):
+    """Prints ``V**2`` as ``V*V``: correctly rounded for floats and arrays alike, and cheaper.
+
+    With it the right-hand side of one flight (Python floats) and of a batch
+    (numpy arrays) is the same source, so both give the same bits.
+    """
+
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        if expr.exp == 2:
+            base = self.parenthesize(expr.base, PRECEDENCE["Mul"])
+            return f"{base}*{base}"
+        return super()._print_Pow(expr, rational=rational)
+
+
+@cache
+def _lambdified(what: str, module: str = "math") -> Callable[..., Any]:
+    """A numeric function derived from MODEL by sympy's lambdify.
+
+    ``what`` is ``"rhs"`` (all four slopes, ``f(V, theta, x, y, m, g, C_D, C_L)``),
+    ``"rhs V"`` / ``"rhs theta"`` (only that variable moves: the report's
+    single-equation experiments), ``"equilibrium"`` (``f(m, g, C_D, C_L)``) or
+    ``"jacobian"`` (``f(m, g, C_D, C_L, V, theta)``); ``module`` is ``"math"``
+    (floats) or ``"numpy"`` (arrays).
+    """
+    state = (MODEL.V, MODEL.theta, MODEL.x, MODEL.y)
+    if what == "equilibrium":
+        return sp.lambdify(MODEL.parameters, (MODEL.V_eq, MODEL.theta_eq), module)
+    if what == "jacobian":
+        return sp.lambdify((*MODEL.parameters, *state[:2]), MODEL.jacobian.tolist(), module)
+    rows = list(MODEL.rhs)
+    if what != "rhs":
+        moving = 0 if what == "rhs V" else 1
+        rows = [row if k == moving else sp.S.Zero for k, row in enumerate(rows)]
+    printer = _SquarePrinter({"fully_qualified_modules": False, "inline": True,
+                              "allow_unknown_functions": True, "user_functions": {}})
+    return sp.lambdify((*state, *MODEL.parameters), tuple(rows), module, cse=True, printer=printer)
+
+
+# ==========================================================================
+# 2. Input checks.
+#    Turn every bad value into a ValueError naming the parameter and its range.
+# ==========================================================================
 def _describe(value: Any) -> str:
-    return f"{value!r} (a {type(value).__name__})"
+    text = repr(value)
+    return f"{text[:60]}{'...' if len(text) > 60 else ''} (a {type(value).__name__})"
 
 
-def _check_real(name: str, value: Any, rule: str) -> float:
-    """Return ``value`` as a float or raise a ValueError naming ``name``."""
+def _check_real(name: str, value: Any, rule: str = "") -> float:
+    """Return ``value`` as a finite float or raise a ValueError naming ``name``."""
+    rule = f" ({rule})" if rule else ""
     if isinstance(value, str):
         try:
             float(value)
         except ValueError:
             hint = ""
         else:
-            hint = (
-                f"; pass the number itself (e.g. {name}={value}) -- with papermill "
-                f"use -p {name} {value}, not -r"
-            )
-        raise ValueError(f"{name} must be a number {rule}, not the string {value!r}{hint}")
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number {rule}; got {_describe(value)}")
+            hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill "
+                    f"use -p {name} {value}, not -r")
+        raise ValueError(f"{name} must be a number{rule}, not the string {value!r}{hint}")
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number{rule}; got {_describe(value)}")
     number = float(value)
     if not math.isfinite(number):
-        raise ValueError(f"{name} must be a finite number {rule}; got {number!r}")
+        raise ValueError(f"{name} must be a finite number{rule}; got {number!r}")
     return number
 
 
-def _check_range(
-    name: str,
-    value: Any,
-    unit: str,
-    *,
-    above: float | None = None,
-    at_least: float | None = None,
-) -> float:
-    """Check a scalar parameter against an open or closed lower bound."""
-    if above is not None:
-        rule = f"> {above:g} {unit}".rstrip()
-    elif at_least is not None:
-        rule = f">= {at_least:g} {unit}".rstrip()
+def _check_range(name: str, value: Any, unit: str = "", *, above: float | None = None,
+                 at_least: float | None = None, at_most: float | None = None) -> float:
+    """A finite float within an open (``above``) or closed lower bound and a closed upper one."""
+    if at_most is not None and (above is not None or at_least is not None):
+        rule = (f"in ({above:g}, {at_most:g}]" if above is not None
+                else f"in [{at_least:g}, {at_most:g}]")
+    elif above is not None or at_least is not None or at_most is not None:
+        rule = (f"> {above:g}" if above is not None else f">= {at_least:g}"
+                if at_least is not None else f"<= {at_most:g}")
     else:
-        rule = f"in {unit}".rstrip() if unit else ""
-    rule = f"({rule})" if rule else ""
+        rule = "in" if unit else ""
+    rule = f"{rule} {unit}".strip()
     number = _check_real(name, value, rule)
-    if (above is not None and not number > above) or (
-        at_least is not None and not number >= at_least
-    ):
-        raise ValueError(f"{name} must be {rule[1:-1]}; got {number:g}")
+    if ((above is not None and not number > above) or (at_least is not None and number < at_least)
+            or (at_most is not None and number > at_most)):
+        raise ValueError(f"{name} must be {rule}; got {number:g}")
     return number
+
+
+def _check_values(name: str, value: Any, unit: str = "", *, positive: bool = False) -> Any:
+    """A number, or an array of numbers, all finite (and > 0 when ``positive``)."""
+    rule = f"> 0 {unit}".strip() if positive else (f"in {unit}" if unit else "")
+    if not isinstance(value, np.ndarray | list | tuple):
+        return _check_range(name, value, unit, above=0.0) if positive else _check_real(
+            name, value, rule)
+    try:
+        array = np.asarray(value)
+    except ValueError:
+        raise ValueError(f"{name} must be a number or an array of numbers; "
+                         f"got {_describe(value)}") from None
+    if array.size == 0 or array.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must hold numbers ({rule}); got {_describe(value)}")
+    array = array.astype(float)
+    bad = ~np.isfinite(array) | ((array <= 0) if positive else False)
+    if bad.any():
+        index = tuple(int(i[0]) for i in np.nonzero(bad))
+        raise ValueError(f"{name}{list(index)} must be a finite number ({rule}); "
+                         f"got {array[index]!r}")
+    return array
 
 
 def _check_initial(name: str, value: Any, unit: str, *, positive: bool) -> np.ndarray:
-    """Check an initial value: a number or a 1-D array of numbers."""
-    rule = f"> 0 {unit}" if positive else f"in {unit}"
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value.item()
-    if isinstance(value, np.ndarray | list | tuple):
-        array = np.asarray(value)
-        if array.ndim != 1 or array.size == 0:
-            raise ValueError(
-                f"{name} must be a number or a non-empty 1-D array; got shape {array.shape}"
-            )
-        if array.dtype.kind not in "iuf":
-            raise ValueError(f"{name} must hold numbers ({rule}); got dtype {array.dtype}")
-        array = array.astype(float)
-        if not np.isfinite(array).all():
-            bad = int(np.flatnonzero(~np.isfinite(array))[0])
-            raise ValueError(f"{name}[{bad}] must be a finite number ({rule}); got {array[bad]!r}")
-        if positive and not (array > 0).all():
-            bad = int(np.flatnonzero(~(array > 0))[0])
-            raise ValueError(f"{name}[{bad}] must be {rule}; got {array[bad]:g}")
-        return array
-    if positive:
-        return np.asarray(_check_range(name, value, unit, above=0.0))
-    return np.asarray(_check_real(name, value, f"({rule})"))
+    """An initial value: a number or a non-empty 1-D array of numbers."""
+    checked = np.asarray(_check_values(name, value, unit, positive=positive))
+    if checked.ndim > 1:
+        raise ValueError(f"{name} must be a number or a 1-D array; got shape {checked.shape}")
+    return checked
 
 
-# --------------------------------------------------------------------------
-# Parameters
-# --------------------------------------------------------------------------
+def _check_type(name: str, value: Any, kind: type, what: str) -> Any:
+    if not isinstance(value, kind):
+        raise ValueError(f"{name} must be {what}; got {_describe(value)}")
+    return value
+
+
+def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name} must be one of {choices}; got {_describe(value)}")
+    return value
+
+
+def _check_name(name: str, value: Any) -> str:
+    """A file stem that stays in its folder: letters, digits, '_', '-', '.' (not leading)."""
+    if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}", value):
+        raise ValueError(f"{name} must be a file name of letters, digits, '_', '-' and '.' "
+                         f"(no '/' or leading '.'); got {_describe(value)}")
+    return value
+
+
+# ==========================================================================
+# 3. Flights.
+#    The glider's parameters, the two integrators, the one fixed-step driver and
+#    the converged reference; the slopes come from section 1's lambdified model.
+# ==========================================================================
 @dataclasses.dataclass(frozen=True)
 class Glider:
     """Mass, gravity and the lumped coefficients of one glider.
@@ -282,19 +361,19 @@ class Glider:
     Parameters
     ----------
     m : float
-        Mass [kg], > 0.  The report's Cirrus weighs 390 kg.
+        Mass [kg], in [1e-12, 1e12].  The report's Cirrus weighs 390 kg.
     g : float
-        Gravitational acceleration [m/s**2], > 0.
+        Gravitational acceleration [m/s**2], in [1e-12, 1e12].
     CD : float
-        Lumped drag coefficient [kg/m], >= 0 (drag force = CD * V**2 [N]).
+        Lumped drag coefficient [kg/m], in [0, 1e12] (drag force = CD * V**2 [N]).
     CL : float
-        Lumped lift coefficient [kg/m], > 0 (lift force = CL * V**2 [N]).
+        Lumped lift coefficient [kg/m], in [1e-12, 1e12] (lift force = CL * V**2 [N]).
 
     Raises
     ------
     ValueError
-        If any value is not a finite real number in its range; the message
-        names the parameter and the range.
+        If any value is not a finite real number in its range (within which no
+        derived quantity overflows); the message names the parameter and the range.
     """
 
     m: float = 390.0
@@ -303,11 +382,12 @@ class Glider:
     CL: float = 1.48
 
     def __post_init__(self) -> None:
+        low, high = PARAMETER_RANGE
         checked = {
-            "m": _check_range("m", self.m, "kg", above=0.0),
-            "g": _check_range("g", self.g, "m/s**2", above=0.0),
-            "CD": _check_range("CD", self.CD, "kg/m", at_least=0.0),
-            "CL": _check_range("CL", self.CL, "kg/m", above=0.0),
+            "m": _check_range("m", self.m, "kg", at_least=low, at_most=high),
+            "g": _check_range("g", self.g, "m/s**2", at_least=low, at_most=high),
+            "CD": _check_range("CD", self.CD, "kg/m", at_least=0.0, at_most=high),
+            "CL": _check_range("CL", self.CL, "kg/m", at_least=low, at_most=high),
         }
         for name, value in checked.items():
             object.__setattr__(self, name, value)
@@ -315,347 +395,197 @@ class Glider:
     @property
     def values(self) -> tuple[float, float, float, float]:
         """``(m, g, CD, CL)`` in the order of :attr:`SymbolicModel.parameters`."""
-        return (self.m, self.g, self.CD, self.CL)
+        return (self.m, self.g * _G_SCALE, self.CD, self.CL)
 
     @property
     def lift_to_drag(self) -> float:
-        """The lift-to-drag ratio CL/CD [-] (inf for a drag-free glider)."""
-        return self.CL / self.CD if self.CD > 0 else math.inf
+        """The lift-to-drag ratio CL/CD [-]; a ValueError for a drag-free glider."""
+        if self.CD == 0:
+            raise ValueError("CD = 0: a drag-free glider has no finite lift-to-drag ratio")
+        return self.CL / self.CD
 
 
-# --------------------------------------------------------------------------
-# Numeric functions generated from the symbolic model
-# --------------------------------------------------------------------------
-def _stage_lines(V: str, theta: str, out: str) -> list[str]:
-    """Python source setting ``d{out}_V`` ... ``d{out}_y`` at the state (V, theta).
+def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
+    """One explicit Euler step, as the report's Appendix C takes it.
 
-    The right-hand side is printed by sympy with ``sin(theta)`` and
-    ``cos(theta)`` replaced by names computed once; nothing else is
-    rearranged, so scalar and array code do the same arithmetic in the same
-    order and give the same bits.
-    """
-    # The names sort after m, so sympy prints g*m*theta_cos = (g*m)*cos, as
-    # the report's m*g*np.cos(theta) rounds.
-    V_s, theta_s, sin_s, cos_s = sp.symbols(f"{V} {theta} theta_sin theta_cos")
-    subs = {sp.sin(MODEL.theta): sin_s, sp.cos(MODEL.theta): cos_s}
-    lines = [f"theta_sin = sin({theta})", f"theta_cos = cos({theta})"]
-    printer = _SourcePrinter()
-    for name, expr in zip(("V", "theta", "x", "y"), MODEL.rhs, strict=True):
-        printed = printer.doprint(expr.subs(subs).subs({MODEL.V: V_s, MODEL.theta: theta_s}))
-        lines.append(f"d{out}_{name} = {printed}")
-    return lines
-
-
-class _SourcePrinter(PythonCodePrinter):
-    """Python printer that writes a square as a product.
-
-    ``V*V`` is correctly rounded like ``V**2`` (numpy squares that way too)
-    but is several times faster on Python floats.
-    """
-
-    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
-        if expr.exp == 2:
-            base = self.parenthesize(expr.base, PRECEDENCE["Mul"])
-            return f"({base}*{base})"
-        return super()._print_Pow(expr, rational=rational)
-
-
-_SCALAR_TEMPLATE = """
-def stepper(V, theta, x, y, dt, n, every, m, g, C_D, C_L):
-    sin = math.sin
-    cos = math.cos
-    INF = math.inf
-    steps = [0]
-    Vs = array("d", [V])
-    thetas = array("d", [theta])
-    xs = array("d", [x])
-    ys = array("d", [y])
-    keep_step = steps.append
-    keep_V = Vs.append
-    keep_theta = thetas.append
-    keep_x = xs.append
-    keep_y = ys.append
-    status = 0
-    V_new = V
-    i = done = 0
-    try:
-        for i in range(1, n + 1):
-{body}
-            if not (0.0 < V_new < INF) or theta_new - theta_new != 0.0:
-                status = 2 if V_new != V_new or V_new > 0.0 else 1
-                break
-            V = V_new
-            theta = theta_new
-            x = x_new
-            y = y_new
-{store}
-        else:
-            done = n
-    except OverflowError:
-        status = 2
-        V_new = INF
-    if status:
-        done = i - 1
-    if every == 1:
-        steps = None
-    elif steps[-1] != done:
-        keep_step(done)
-        keep_V(V)
-        keep_theta(theta)
-        keep_x(x)
-        keep_y(y)
-    return steps, Vs, thetas, xs, ys, status, V_new
-"""
-
-_STORE_EVERY_STEP = """
-keep_V(V)
-keep_theta(theta)
-keep_x(x)
-keep_y(y)
-"""
-
-_STORE_EVERY_K = """
-if i % every == 0:
-    keep_step(i)
-    keep_V(V)
-    keep_theta(theta)
-    keep_x(x)
-    keep_y(y)
-"""
-
-_BATCH_TEMPLATE = """
-def stepper(V, theta, x, y, dt, n, every, m, g, C_D, C_L, V_hold, theta_hold, store):
-    sin = np.sin
-    cos = np.cos
-    alive = np.ones(V.shape, dtype=bool)
-    stop_step = np.full(V.shape, n)
-    stop_status = np.zeros(V.shape, dtype=np.int8)
-    V_bad = np.zeros(V.shape)
-    final = [V.copy(), theta.copy(), x.copy(), y.copy()]
-    store(0, V, theta, x, y)
-    for i in range(1, n + 1):
-        stage_ok = True
-{body}
-        ok = stage_ok & (V_new > 0.0) & (V_new < np.inf) & (theta_new - theta_new == 0.0)
-        if not ok.all():
-            newly = alive & ~ok
-            if newly.any():
-                stop_step[newly] = i - 1
-                stalled = (V_new <= 0.0) | ~(stage_ok & newly)
-                stop_status[newly] = np.where(stalled[newly], 1, 2)
-{bad}
-                V_bad[newly] = V_reported[newly]
-                for keep, now in zip(final, (V, theta, x, y)):
-                    keep[newly] = now[newly]
-                alive &= ~newly
-            # A stopped flight is parked at the steady glide, a fixed point,
-            # so it causes no floating-point trouble while the others fly on.
-            V_new = np.where(ok, V_new, V_hold)
-            theta_new = np.where(ok, theta_new, theta_hold)
-        V = V_new
-        theta = theta_new
-        x = x_new
-        y = y_new
-        if i % every == 0 or i == n:
-            store(i, V, theta, x, y)
-    for keep, now in zip(final, (V, theta, x, y)):
-        keep[alive] = now[alive]
-    return stop_step, stop_status, V_bad, final
-"""
-
-
-def _update_lines(method: str, batch: bool) -> list[str]:
-    """Source for one Euler or RK4 step from (V, theta, x, y) to ``*_new``."""
-    lines = _stage_lines("V", "theta", "1")
-    if method == "euler":
-        return lines + [f"{q}_new = {q} + dt*d1_{q}" for q in ("V", "theta", "x", "y")]
-    for stage, (prev, frac) in enumerate((("1", "0.5*dt"), ("2", "0.5*dt"), ("3", "dt")), 2):
-        V_k, theta_k = f"V_{stage}", f"theta_{stage}"
-        lines += [f"{V_k} = V + {frac}*d{prev}_V", f"{theta_k} = theta + {frac}*d{prev}_theta"]
-        # A stage at V <= 0 is outside the model (theta' divides by V): a stall.
-        if batch:
-            lines.append(f"stage_ok = stage_ok & ({V_k} > 0.0)")
-        else:
-            lines.append(f"if not {V_k} > 0.0: V_new = {V_k}; status = 1; break")
-        lines += _stage_lines(V_k, theta_k, str(stage))
-    return lines + [
-        f"{q}_new = {q} + dt/6*(d1_{q} + 2*d2_{q} + 2*d3_{q} + d4_{q})"
-        for q in ("V", "theta", "x", "y")
-    ]
-
-
-def _indent(lines: str | list[str], width: int) -> str:
-    if isinstance(lines, str):
-        lines = lines.strip("\n").splitlines()
-    return "\n".join(" " * width + line for line in lines)
-
-
-@cache
-def _stepper(method: str, batch: bool, every_step: bool = True) -> Callable[..., Any]:
-    """Compile the fixed-step loop for ``method`` from the sympy right-hand side.
-
-    The scalar loop works on Python floats (numpy scalars are several times
-    slower); the batch loop applies the same printed expressions to arrays.
-    ``every_step`` drops the sampling test from the scalar loop when every
-    step is stored.
-    """
-    if batch:
-        # The speed a stop message reports: the first stage that left V > 0.
-        bad = "V_reported = V_new"
-        if method == "rk4":
-            bad = "V_reported = " + "".join(
-                f"np.where(V_{k} <= 0.0, V_{k}, " for k in (2, 3, 4)) + "V_new)))"
-        source = _BATCH_TEMPLATE.format(
-            body=_indent(_update_lines(method, batch), 8), bad=_indent(bad, 16)
-        )
-    else:
-        store = _STORE_EVERY_STEP if every_step else _STORE_EVERY_K
-        source = _SCALAR_TEMPLATE.format(
-            body=_indent(_update_lines(method, batch), 12), store=_indent(store, 12)
-        )
-    namespace: dict[str, Any] = {"math": math, "np": np, "array": array}
-    name = f"<glider_helpers {method} {'batch' if batch else 'scalar'} stepper>"
-    # The source is generated here from the sympy model, never from input.
-    exec(compile(source, name, "exec"), namespace)  # noqa: S102
-    return namespace["stepper"]
-
-
-@cache
-def _rhs_numpy() -> Callable[..., Any]:
-    return sp.lambdify((*MODEL.state[:2], *MODEL.parameters), list(MODEL.rhs), "numpy")
-
-
-@cache
-def _rhs_math() -> Callable[..., Any]:
-    return sp.lambdify((*MODEL.state[:2], *MODEL.parameters), list(MODEL.rhs), "math")
-
-
-@cache
-def _equilibrium_numeric() -> Callable[..., Any]:
-    return sp.lambdify(MODEL.parameters, (MODEL.V_eq, MODEL.theta_eq), "math")
-
-
-@cache
-def _jacobian_numeric() -> Callable[..., Any]:
-    return sp.lambdify((*MODEL.state[:2], *MODEL.parameters), MODEL.jacobian, "numpy")
-
-
-def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
-    """Evaluate the right-hand side of equations 2.1-2.4.
+    Every variable moves by ``dt`` times its slope at the old state:
+    ``X_new = X + dt * f(X)``.
 
     Parameters
     ----------
-    glider : Glider
-        Parameters.
-    V : float or numpy.ndarray
-        Speed [m/s], > 0.
-    theta : float or numpy.ndarray
-        Flight-path angle [rad].
+    f : callable
+        ``f(V, theta, x, y)`` returns the four slopes (floats or arrays).
+    state : tuple
+        ``(V [m/s], theta [rad], x [m], y [m])``, floats or arrays of one shape.
+    dt : float
+        Step [s].
 
     Returns
     -------
     tuple
-        ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt [m/s], dy/dt [m/s])``.
+        The state ``dt`` later.
     """
-    return tuple(_rhs_numpy()(V, theta, *glider.values))
+    V, theta, x, y = state
+    dV, dtheta, dx, dy = f(V, theta, x, y)
+    return V + dt * dV, theta + dt * dtheta, x + dt * dx, y + dt * dy
 
 
-def equilibrium(glider: Glider) -> tuple[float, float]:
-    """The steady glide: equations 4.1 and 4.2 as derived by sympy.
+def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
+    """One classical fourth-order Runge-Kutta step.
 
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    V_eq : float
-        Equilibrium speed [m/s], ``sqrt(m g) / (CD**2 + CL**2)**(1/4)``.
-    theta_eq : float
-        Equilibrium flight-path angle [rad], ``-atan(CD/CL)``.
+    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at
+    the midpoint reached with k2, k4 at the end reached with k3; the step
+    moves by dt times their weighted mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
+    Arguments and result as :func:`euler_step`.
     """
-    V_eq, theta_eq = _equilibrium_numeric()(*glider.values)
-    return float(V_eq), float(theta_eq)
+    V, theta, x, y = state
+    h = dt / 2
+    k1V, k1theta, k1x, k1y = f(V, theta, x, y)
+    k2V, k2theta, k2x, k2y = f(V + h * k1V, theta + h * k1theta, x + h * k1x, y + h * k1y)
+    k3V, k3theta, k3x, k3y = f(V + h * k2V, theta + h * k2theta, x + h * k2x, y + h * k2y)
+    k4V, k4theta, k4x, k4y = f(V + dt * k3V, theta + dt * k3theta, x + dt * k3x, y + dt * k3y)
+    w = dt / 6
+    return (V + w * (k1V + 2 * k2V + 2 * k3V + k4V),
+            theta + w * (k1theta + 2 * k2theta + 2 * k3theta + k4theta),
+            x + w * (k1x + 2 * k2x + 2 * k3x + k4x),
+            y + w * (k1y + 2 * k2y + 2 * k3y + k4y))
 
 
-def jacobian(glider: Glider, V: float | None = None, theta: float | None = None) -> np.ndarray:
-    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta), by default at the equilibrium.
+STEPS = {"euler": euler_step, "rk4": rk4_step}
 
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-    V, theta : float, optional
-        The state [m/s, rad] to evaluate it at; the equilibrium when omitted.
 
-    Returns
-    -------
-    numpy.ndarray
-        ``[[dV'/dV [1/s], dV'/dtheta [m/s**2/rad]],
-        [dtheta'/dV [rad/m], dtheta'/dtheta [1/s]]]``.
+class _LeftModel(Exception):
+    """A single flight's stage left the model: a non-finite state, or else V <= 0."""
+
+    def __init__(self, finite: bool, V: float) -> None:
+        super().__init__(V)
+        self.status = 1 if finite else 2  # index into STATUSES
+        self.V = V if finite else 0.0
+
+
+def _bound(glider: Glider, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
+    """The lambdified right-hand side as ``f(V, theta, x, y)``, the glider's parameters bound.
+
+    They are bound as the defaults of a copy of the one lambdified function: a
+    plain Python call, which costs less than a ``functools.partial``.
     """
-    V_eq, theta_eq = equilibrium(glider)
-    V = V_eq if V is None else V
-    theta = theta_eq if theta is None else theta
-    return np.asarray(_jacobian_numeric()(V, theta, *glider.values), dtype=float)
+    function = _lambdified("rhs" if moving is None else f"rhs {moving}", module)
+    return types.FunctionType(function.__code__, function.__globals__, "slope", glider.values)
 
 
-def eigenvalues(glider: Glider) -> np.ndarray:
-    """Eigenvalues of :func:`jacobian` [1/s], positive imaginary part first.
+def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> Callable[..., Any]:
+    """The right-hand side of ``glider`` as ``f(V, theta, x, y)``, for one kind of caller.
 
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    numpy.ndarray
-        Two complex numbers.  For the report's gliders they are a complex pair
-        (a stable spiral); a real pair comes back sorted by decreasing value.
+    ``"flight"`` (floats): a stage is checked before it is evaluated, raising
+    ``_LeftModel``, since Python floats raise where arrays give inf.  ``"euler"``
+    (floats): unchecked, as Euler evaluates only states the driver has checked.
+    ``"batch"`` (arrays): every stage is recorded in ``f.stages`` for the driver
+    to check afterwards.  ``"solver"`` (floats, for DOP853): a trial stage at
+    V < 0 is evaluated, so that the solver rejects the step; only V = 0 or a
+    non-finite state raises.  ``moving`` ("V" or "theta") freezes the other variable.
     """
-    lam = np.linalg.eigvals(jacobian(glider)).astype(complex)
-    return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
+    rhs_numbers = _bound(glider, "numpy" if kind == "batch" else "math", moving)
+    if kind == "euler":
+        return rhs_numbers
+    if kind == "batch":
+        def f(V: Any, theta: Any, x: Any, y: Any) -> Any:
+            f.stages.append((V, theta))
+            return rhs_numbers(V, theta, x, y)
+
+        f.stages = []
+        return f
+    lowest = -math.inf if kind == "solver" else 0.0
+
+    def f(V: float, theta: float, x: float, y: float) -> Any:
+        if not (lowest < V < math.inf and V != 0.0 and theta - theta == 0.0):
+            raise _LeftModel(V - V == 0.0 and theta - theta == 0.0, V)
+        try:
+            return rhs_numbers(V, theta, x, y)
+        except OverflowError:  # V**2 beyond the largest float
+            raise _LeftModel(False, V) from None
+
+    return f
 
 
-def phugoid_period(glider: Glider) -> float:
-    """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid).
+def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, every: int,
+           park: tuple[float, float] | None = None) -> tuple[np.ndarray, list[tuple], Any]:
+    """Take up to ``n`` fixed steps of ``method`` from ``state``; the loop behind every flight.
 
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    float
-        The period [s]; ``inf`` when the eigenvalues are real (no oscillation).
+    ``state`` holds four floats (one flight) or four arrays (a batch, whose
+    stopped members wait at ``park`` = (V_eq, theta_eq), a fixed point, while
+    the others fly on).  Every ``every``-th step is kept, and the last.
+    Returns the kept steps, the kept states and how the flight(s) stopped:
+    ``(step, status code, V)`` for one flight, arrays of those for a batch.
     """
-    omega = eigenvalues(glider)[0].imag
-    return 2 * math.pi / omega if omega > 0 else math.inf
+    step, batch, inf = STEPS[method], park is not None, math.inf
+    rows = [state]
+    keep = rows.append
+    if batch:
+        alive = np.ones(np.shape(state[0]), dtype=bool)
+        stop = [np.full(alive.shape, n), np.zeros(alive.shape, np.int8), np.zeros(alive.shape)]
+        final = [np.array(u) for u in state]
+    else:
+        stop = [n, 0, 0.0]
+    for i in range(1, n + 1):
+        try:
+            V, theta, _, _ = new = step(f, state, dt)
+        except _LeftModel as left:  # one flight: a stage left the model
+            stop = [i - 1, left.status, left.V]
+            break
+        if batch:
+            new = _sort_out(i, state, new, f.stages, alive, stop, final, park)
+        elif not (0.0 < V < inf and theta - theta == 0.0):
+            # x and y need no test: while V and theta are finite and t_end <= 1e9 s
+            # (checked by _plan), V*V is finite, so V < 1.4e154 and x, y cannot overflow.
+            left = _LeftModel(V - V == theta - theta == 0.0, V)
+            stop = [i - 1, left.status, left.V]
+            break
+        state = new
+        if i % every == 0:
+            keep(state)
+    steps = np.arange(len(rows)) * every
+    done = n if batch else stop[0]
+    if steps[-1] != done:
+        steps = np.append(steps, done)
+        keep(state)
+    if batch:
+        for kept, now in zip(final, state, strict=True):
+            kept[alive] = now[alive]
+        stop.append(final)
+    return steps, rows, stop
 
 
-def damping_ratio(glider: Glider) -> float:
-    """Damping ratio -Re(lambda)/|lambda| [-] of the linearised oscillation.
+def _sort_out(i: int, state: tuple, new: tuple, stages: list, alive: np.ndarray, stop: list,
+              final: list, park: tuple[float, float]) -> tuple:
+    """A batch after step ``i``: stop the members whose stages or new state left the model.
 
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    float
-        Between 0 (undamped) and 1 (critically damped) for a complex pair.
+    The first stage (in the order a single flight evaluates them) that is not
+    finite makes a member ``diverged``, one at V <= 0 ``zero_speed``; stopped
+    members keep their last valid state in ``final`` and are parked at ``park``.
     """
-    lam = eigenvalues(glider)[0]
-    return float(-lam.real / abs(lam))
+    code = np.zeros(alive.shape, dtype=np.int8)
+    V_bad = np.zeros(alive.shape)
+    for candidate in [*stages[1:], new]:
+        finite = np.logical_and.reduce([np.isfinite(u) for u in candidate])
+        bad = (code == 0) & alive & ~(finite & (candidate[0] > 0.0))
+        code[bad] = np.where(finite[bad], 1, 2)
+        V_bad[bad] = np.where(finite[bad], candidate[0][bad], 0.0)
+    stages.clear()
+    newly = code > 0
+    if not newly.any():
+        return new if alive.all() else _parked(alive, new, state, park)
+    stop[0][newly], stop[1][newly], stop[2][newly] = i - 1, code[newly], V_bad[newly]
+    for kept, now in zip(final, state, strict=True):
+        kept[newly] = now[newly]
+    alive &= ~newly
+    return _parked(alive, new, state, park)
 
 
-# --------------------------------------------------------------------------
-# Flights
-# --------------------------------------------------------------------------
+def _parked(alive: np.ndarray, new: tuple, state: tuple, park: tuple[float, float]) -> tuple:
+    return (np.where(alive, new[0], park[0]), np.where(alive, new[1], park[1]),
+            np.where(alive, new[2], state[2]), np.where(alive, new[3], state[3]))
+
+
 @dataclasses.dataclass
 class Flight:
     """One flight, or a batch of flights advanced together.
@@ -670,8 +600,7 @@ class Flight:
         batch ``(n_samples, batch)`` masked arrays, masked after a flight
         stopped (the data underneath holds its last valid state).
     status : str or numpy.ndarray of str
-        ``"ok"``, ``"stalled"`` (the next step would take V to <= 0) or
-        ``"diverged"`` (a non-finite state); one per flight in a batch.
+        One of :data:`STATUSES` (one per flight in a batch).
     message : str or list of str
         What happened, in words, with a hint when the flight stopped early.
     glider : Glider
@@ -691,7 +620,7 @@ class Flight:
     rhs_evaluations : int
         Right-hand-side evaluations the flight cost (per flight).
     dense : callable or None
-        For the reference: ``dense(t)`` returns the state at any t [s].
+        For the reference: ``dense(t)`` returns the state at any t [s] in the flight.
     final : numpy.ndarray
         Last valid state ``(V, theta, x, y)``, shape (4,) or (4, batch).
     """
@@ -717,6 +646,20 @@ class Flight:
     dense: Callable[[Any], np.ndarray] | None = None
     final: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        _check_type("glider", self.glider, Glider, "a gh.Glider")
+        _check_choice("method", self.method, (*METHODS, "dop853"))
+        if self.dt is not None:
+            _check_range("dt", self.dt, "s", above=0.0)
+        shapes = {np.shape(getattr(self, q)) for q in ("V", "theta", "x", "y")}
+        if len(shapes) != 1 or np.ndim(self.t) != 1 or next(iter(shapes))[:1] != np.shape(self.t):
+            raise ValueError(f"t, V, theta, x and y must have matching shapes; got t "
+                             f"{np.shape(self.t)} and {sorted(shapes)}")
+        for name in ("t", "V", "theta", "x", "y"):
+            _check_values(name, np.ma.getdata(getattr(self, name)))
+        if not set(np.atleast_1d(self.status)) <= set(STATUSES):
+            raise ValueError(f"status must be one of {STATUSES}; got {_describe(self.status)}")
+
     @property
     def is_batch(self) -> bool:
         """True when the flight holds several flights (2-D arrays)."""
@@ -727,15 +670,8 @@ class Flight:
         """True when every flight reached ``t_end``."""
         return bool(np.all(np.asarray(self.status) == "ok"))
 
-    @property
-    def t_stop(self) -> Any:
-        """Time of the last valid state [s] (per flight in a batch)."""
-        if self.dt is None:
-            return float(self.t[-1])
-        return self.steps * self.dt
-
     def member(self, index: int) -> Flight:
-        """Flight ``index`` of a batch, as a separate run would have returned it.
+        """Flight ``index`` of a batch, exactly as a separate run would have returned it.
 
         Parameters
         ----------
@@ -749,8 +685,11 @@ class Flight:
         """
         if not self.is_batch:
             raise ValueError("member() needs a batch flight (V0 and theta0 given as arrays)")
+        width = np.shape(self.V)[1]
+        if isinstance(index, bool) or not isinstance(index, numbers.Integral) or not (
+                -width <= index < width):
+            raise ValueError(f"index must be a whole number in [0, {width}); got {_describe(index)}")
         steps = int(self.steps[index])
-        every = self.sample_every
         stored_steps = np.rint(self.t / self.dt).astype(int)
         on_grid = stored_steps <= steps
         arrays = [np.ma.getdata(a)[on_grid, index] for a in (self.V, self.theta, self.x, self.y)]
@@ -762,57 +701,71 @@ class Flight:
             t, *arrays, status=str(self.status[index]), message=self.message[index],
             glider=self.glider, V0=float(self.V0[index]), theta0=float(self.theta0[index]),
             t_end=self.t_end, dt=self.dt, method=self.method, x0=float(self.x0[index]),
-            y0=float(self.y0[index]), sample_every=every, steps=steps,
+            y0=float(self.y0[index]), sample_every=self.sample_every, steps=steps,
             rhs_evaluations=steps * EVALUATIONS_PER_STEP[self.method],
             final=self.final[:, index].copy(),
         )
 
 
-def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float) -> str:
+def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float,
+                  t_end: float) -> str:
     if code == 0:
-        return "ok: reached t_end"
+        if abs(t_stop - t_end) <= 1e-9 * t_end:
+            return f"reached t_end = {t_end:.6g} s"
+        return (f"reached t = {t_stop:.9g} s: t_end = {t_end:.9g} s is not a whole number of "
+                f"steps dt = {dt:.6g} s, so round(t_end/dt) = {round(t_stop / dt)} steps were taken")
     if code == 1:
         return (
-            f"stalled at t = {t_stop:.6g} s: the next {method} step (dt = {dt:.6g} s) would "
-            f"take the speed to V = {V_bad:.3g} m/s <= 0, where the model is singular "
-            "(dtheta/dt divides by V). The arrays end at the last valid step. Near zero speed "
-            "the exact path turns over very fast: use a smaller dt, or gh.reference(), whose "
-            "adaptive step follows the turn."
+            f"speed reaches zero at t = {t_stop:.6g} s: the next {method} step (dt = {dt:.6g} s) "
+            f"would take it to V = {V_bad:.3g} m/s <= 0, where the model is singular (dtheta/dt "
+            "divides by V). The arrays end at the last valid step. Near zero speed the exact "
+            "path turns over very fast: use a smaller dt, or gh.reference(), whose adaptive "
+            "step follows the turn."
         )
-    return (
-        f"diverged at t = {t_stop:.6g} s: the next {method} step (dt = {dt:.6g} s) gives a "
-        "non-finite state. The arrays end at the last valid step; use a smaller dt."
-    )
+    return (f"diverged at t = {t_stop:.6g} s: the next {method} step (dt = {dt:.6g} s) gives a "
+            "non-finite state. The arrays end at the last valid step; use a smaller dt.")
 
 
-def _check_time(t_end: Any, dt: Any) -> tuple[float, float, int]:
-    t_end = _check_range("t_end", t_end, "s", above=0.0)
+def _plan(t_end: Any, dt: Any, width: int = 1, per_sample: int = 0, working: int = 0,
+          ) -> tuple[float, float, int]:
+    """Check a time span and step; refuse work or memory beyond the limits.
+
+    ``per_sample`` and ``working`` are bytes per stored step and bytes of
+    working memory; returns ``(t_end, dt, n)`` with ``n = round(t_end / dt)`` steps.
+    """
+    t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e9)
     dt = _check_range("dt", dt, "s", above=0.0)
     if dt > t_end:
         raise ValueError(f"dt must be in (0, t_end] = (0, {t_end:g}] s; got {dt:g}")
-    return t_end, dt, round(t_end / dt)
+    work = t_end / dt * width
+    if not work <= MAX_FLIGHT_STEPS:
+        raise ValueError(
+            f"t_end/dt = {t_end / dt:.3g} steps for {width} flight(s) is {work:.3g} flight-steps, "
+            f"beyond the limit of {MAX_FLIGHT_STEPS:.3g} (minutes of work): use a larger dt, a "
+            "shorter t_end or fewer flights")
+    n = round(t_end / dt)
+    needed = per_sample + working
+    if needed > MAX_MEMORY_BYTES:
+        raise ValueError(
+            f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
+            f"(limit {MAX_MEMORY_BYTES / 2**30:.0f} GiB): use a larger dt, fewer flights, or "
+            "sample_every=k to keep every k-th step (None: the final state only)")
+    return t_end, dt, n
 
 
-def simulate(
-    glider: Glider,
-    V0: Any,
-    theta0: Any,
-    t_end: float,
-    dt: float,
-    method: str = "euler",
-    x0: Any = 0.0,
-    y0: Any = 0.0,
-    *,
-    sample_every: int | None = 1,
-) -> Flight:
-    """Fly the glider with a fixed-step integrator.
+def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
+             method: str = "euler", x0: Any = 0.0, y0: Any = 0.0, *,
+             sample_every: int | None = 1) -> Flight:
+    """Fly the glider with a fixed-step integrator (:func:`euler_step` or :func:`rk4_step`).
 
     ``method="euler"`` is explicit Euler exactly as in the report's Appendix C
     (all four derivatives from the old state, then ``X + dt*dXdt``, with
     ``n = round(t_end/dt)`` steps); ``method="rk4"`` is classical fourth-order
-    Runge-Kutta.  A flight whose next step would leave ``V <= 0`` stops at the
-    last valid step with status ``"stalled"``; a non-finite state stops it with
-    ``"diverged"``.  Nothing is wrapped: a loop takes theta past pi.
+    Runge-Kutta.  A flight whose next step (or an RK4 stage) would take V to
+    <= 0 stops at the last valid step with status ``"zero_speed"``; a
+    non-finite state stops it with ``"diverged"``.  Nothing is wrapped: a loop
+    takes theta past pi.  A batch flies the same steps on arrays, and each
+    member comes out bit for bit as it would alone.
 
     Parameters
     ----------
@@ -842,110 +795,103 @@ def simulate(
     Raises
     ------
     ValueError
-        For a bad parameter (named, with its accepted range), or when the
-        stored arrays would need more than about 1 GiB.
+        For a bad parameter (named, with its accepted range), or work or memory
+        beyond :data:`MAX_FLIGHT_STEPS` or :data:`MAX_MEMORY_BYTES`.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}; got {method!r}")
-    t_end, dt, n = _check_time(t_end, dt)
+    _check_type("glider", glider, Glider, "a gh.Glider")
+    method = _check_choice("method", method, METHODS)
+    starts = [_check_initial("V0", V0, "m/s", positive=True),
+              _check_initial("theta0", theta0, "rad", positive=False),
+              _check_initial("x0", x0, "m", positive=False),
+              _check_initial("y0", y0, "m", positive=False)]
+    try:
+        starts = np.broadcast_arrays(*starts)
+    except ValueError:
+        raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
+                         f"got lengths {[np.size(a) for a in starts]}") from None
+    batch = starts[0].ndim == 1
+    width = starts[0].size
+    t_end, dt, n = _plan(t_end, dt, width)
     if sample_every is None:
         every = max(n, 1)
     else:
         every = int(_check_range("sample_every", sample_every, "steps", at_least=1))
         if every != sample_every:
             raise ValueError(f"sample_every must be a whole number of steps; got {sample_every!r}")
-    V0_a = _check_initial("V0", V0, "m/s", positive=True)
-    theta0_a = _check_initial("theta0", theta0, "rad", positive=False)
-    x0_a = _check_initial("x0", x0, "m", positive=False)
-    y0_a = _check_initial("y0", y0, "m", positive=False)
-    try:
-        V0_a, theta0_a, x0_a, y0_a = np.broadcast_arrays(V0_a, theta0_a, x0_a, y0_a)
-    except ValueError:
-        raise ValueError(
-            f"V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
-            f"got lengths {[np.size(a) for a in (V0, theta0, x0, y0)]}"
-        ) from None
-    batch = V0_a.ndim == 1
-    n_samples = n // every + 1 + (n % every != 0)
-    width = V0_a.shape[0] if batch else 1
-    needed = n_samples * (4 * width + 1) * 8
-    if needed > MAX_STORAGE_BYTES:
-        raise ValueError(
-            f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
-            f"of stored arrays (limit {MAX_STORAGE_BYTES / 2**30:.0f} GiB): use a larger dt, "
-            "fewer flights, or sample_every=k to keep every k-th step (None: the final state only)"
-        )
-    evals_per_step = EVALUATIONS_PER_STEP[method]
-    common = dict(glider=glider, t_end=t_end, dt=dt, method=method,
-                  sample_every=sample_every)
+    samples = n // every + 2
+    # Stored: the kept states, then one array of them; working: about 40 arrays in an RK4 step.
+    _plan(t_end, dt, width, per_sample=samples * (4 * width + 1) * 16, working=40 * 8 * width)
+    common = dict(glider=glider, t_end=t_end, dt=dt, method=method, sample_every=sample_every)
+    evaluations = EVALUATIONS_PER_STEP[method]
     if not batch:
-        steps, Vs, thetas, xs, ys, code, V_bad = _stepper(method, False, every == 1)(
-            float(V0_a), float(theta0_a), float(x0_a), float(y0_a), dt, n, every, *glider.values
-        )
-        arrays = [np.frombuffer(a, dtype=float) for a in (Vs, thetas, xs, ys)]
-        steps = np.arange(arrays[0].size) if steps is None else np.asarray(steps)
-        done = int(steps[-1])
+        start = tuple(float(a) for a in starts)
+        slope = _slope(glider, "euler" if method == "euler" else "flight")
+        steps, rows, (done, code, V_bad) = _drive(method, slope, start, dt, n, every)
+        arrays = np.fromiter(itertools.chain.from_iterable(rows), float,
+                             count=4 * len(rows)).reshape(-1, 4).T
         return Flight(
             steps * dt, *arrays, status=STATUSES[code],
-            message=_stop_message(code, method, done * dt, dt, V_bad),
-            V0=float(V0_a), theta0=float(theta0_a), x0=float(x0_a), y0=float(y0_a),
-            steps=done, rhs_evaluations=done * evals_per_step,
-            final=np.array([a[-1] for a in arrays]), **common,
-        )
-
-    stored_steps = np.unique(np.r_[np.arange(0, n + 1, every), n])
-    store_arrays = np.empty((4, stored_steps.size, width))
-    row_of = {int(s): r for r, s in enumerate(stored_steps)}
-
-    def store(i: int, *state: np.ndarray) -> None:
-        r = row_of[i]
-        for k, values in enumerate(state):
-            store_arrays[k, r] = values
-
+            message=_stop_message(code, method, done * dt, dt, V_bad, t_end),
+            V0=start[0], theta0=start[1], x0=start[2], y0=start[3], steps=done,
+            rhs_evaluations=done * evaluations, final=arrays[:, -1].copy(), **common)
+    start = tuple(a.astype(float) for a in starts)
     with np.errstate(all="ignore"):
-        stop_step, stop_code, V_bad, final = _stepper(method, True)(
-            V0_a.copy(), theta0_a.copy(), x0_a.copy(), y0_a.copy(), dt, n, every,
-            *glider.values, *equilibrium(glider), store,
-        )
+        steps, rows, (done, code, V_bad, final) = _drive(
+            method, _slope(glider, "batch"), start, dt, n, every, park=equilibrium(glider))
+    stored = steps
+    data = np.array(rows).transpose(1, 0, 2)  # (quantity, sample, flight)
     mask = np.ma.nomask
-    if (stop_code != 0).any():
-        mask = stored_steps[:, None] > stop_step[None, :]
-        for k in range(4):
-            store_arrays[k] = np.where(mask, final[k][None, :], store_arrays[k])
-    arrays = [np.ma.MaskedArray(store_arrays[k], mask=mask) for k in range(4)]
-    messages = [
-        _stop_message(int(c), method, int(s) * dt, dt, float(vb))
-        for c, s, vb in zip(stop_code, stop_step, V_bad, strict=True)
-    ]
+    if (code != 0).any():
+        mask = stored[:, None] > done[None, :]
+        data = np.where(mask[None], np.array(final)[:, None, :], data)
+    messages = [_stop_message(int(c), method, int(s) * dt, dt, float(v), t_end)
+                for c, s, v in zip(code, done, V_bad, strict=True)]
     return Flight(
-        stored_steps * dt, *arrays, status=np.asarray(STATUSES)[stop_code], message=messages,
-        V0=V0_a.copy(), theta0=theta0_a.copy(), x0=x0_a.copy(), y0=y0_a.copy(),
-        steps=stop_step, rhs_evaluations=int(n * evals_per_step), final=np.array(final),
-        **common,
-    )
+        stored * dt, *(np.ma.MaskedArray(a, mask=mask) for a in data),
+        status=np.asarray(STATUSES)[code], message=messages,
+        V0=start[0].copy(), theta0=start[1].copy(), x0=start[2].copy(), y0=start[3].copy(),
+        steps=done, rhs_evaluations=n * evaluations, final=np.array(final), **common)
 
 
-class _ZeroSpeed(Exception):
-    """Raised by the reference right-hand side when asked to evaluate V == 0."""
+class _Stopped(Exception):
+    """Raised by the reference right-hand side: the solver asked for a state outside the model."""
 
 
-def reference(
-    glider: Glider,
-    V0: float,
-    theta0: float,
-    t_end: float,
-    *,
-    x0: float = 0.0,
-    y0: float = 0.0,
-    rtol: float = 1e-12,
-    atol: float = 1e-12,
-    dt: float | None = None,
-) -> Flight:
+def _solve(slope: Callable[..., Any], start: list[float], t_final: float,
+           t_eval: np.ndarray | None, rtol: float, atol: float) -> Any:
+    """solve_ivp with DOP853, dense output and a terminal event where V reaches zero."""
+    evaluations = [0]
+
+    def fun(_t: float, u: np.ndarray) -> list[float]:
+        evaluations[0] += 1
+        if evaluations[0] > MAX_REFERENCE_EVALUATIONS:
+            raise ValueError(
+                f"t_end = {t_final:g} s needs more than {MAX_REFERENCE_EVALUATIONS:.3g} "
+                "right-hand-side evaluations at these tolerances: use a shorter t_end or looser "
+                "rtol/atol")
+        try:
+            return slope(*(float(c) for c in u))
+        except _LeftModel as left:
+            raise _Stopped(STATUSES[left.status]) from None
+
+    def speed(_t: float, u: np.ndarray) -> float:
+        return float(u[0])
+
+    speed.terminal = True
+    speed.direction = -1
+    with np.errstate(all="ignore"):
+        return solve_ivp(fun, (0.0, t_final), start, method="DOP853", rtol=rtol, atol=atol,
+                         dense_output=True, events=speed, t_eval=t_eval)
+
+
+def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
+              y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
+              dt: float | None = None) -> Flight:
     """The converged flight: scipy's DOP853 at tight tolerance, with dense output.
 
     This is the independent solution every reproduced number is compared
-    against.  It stops with status ``"stalled"`` (a terminal solve_ivp event)
-    only if the speed really reaches zero.
+    against.  It stops with status ``"zero_speed"`` (a terminal solve_ivp
+    event) only if the speed really reaches zero.
 
     Parameters
     ----------
@@ -960,10 +906,11 @@ def reference(
     x0, y0 : float, optional
         Initial position [m].
     rtol, atol : float, optional
-        solve_ivp's relative and absolute tolerances.
+        solve_ivp's relative and absolute tolerances, in [1e-14, 1e-2].
     dt : float, optional
-        Sample the result every ``dt`` seconds (from the dense output) instead
-        of at the solver's own steps.
+        Sample the result at ``t = k*dt`` for ``k = 0 ... round(t_end/dt)``
+        (the grid of :func:`simulate` with that step) instead of at the
+        solver's own steps.
 
     Returns
     -------
@@ -971,50 +918,40 @@ def reference(
         With ``method="dop853"``, ``dt=None`` and ``dense(t)`` giving the state
         ``(V, theta, x, y)`` at any time in the flight.
     """
+    _check_type("glider", glider, Glider, "a gh.Glider")
+    start = [float(_check_initial("V0", V0, "m/s", positive=True)),
+             *(float(_check_real(name, value, "m" if name != "theta0" else "rad"))
+               for name, value in (("theta0", theta0), ("x0", x0), ("y0", y0)))]
+    rtol = _check_range("rtol", rtol, "", at_least=1e-14, at_most=1e-2)
+    atol = _check_range("atol", atol, "", at_least=1e-14, at_most=1e-2)
     t_end = _check_range("t_end", t_end, "s", above=0.0)
-    V0 = float(_check_initial("V0", V0, "m/s", positive=True))
-    theta0 = float(_check_initial("theta0", theta0, "rad", positive=False))
-    x0 = float(_check_initial("x0", x0, "m", positive=False))
-    y0 = float(_check_initial("y0", y0, "m", positive=False))
-    rtol = _check_range("rtol", rtol, "", above=0.0)
-    atol = _check_range("atol", atol, "", above=0.0)
+    t_eval, t_final = None, t_end
     if dt is not None:
-        _check_time(t_end, dt)
-    f = _rhs_math()
-    params = glider.values
-
-    def fun(_t: float, state: np.ndarray) -> list[float]:
-        V, theta = state[0], state[1]
-        if V == 0.0:
-            raise _ZeroSpeed
-        return f(float(V), float(theta), *params)
-
-    def speed(_t: float, state: np.ndarray) -> float:
-        return float(state[0])
-
-    speed.terminal = True
-    speed.direction = -1
-    t_eval = None if dt is None else np.arange(round(t_end / dt) + 1) * dt
-    common = dict(glider=glider, V0=V0, theta0=theta0, x0=x0, y0=y0, t_end=t_end,
-                  dt=None, method="dop853", sample_every=None)
+        _, dt, n = _plan(t_end, dt, per_sample=(round(t_end / dt) + 1) * 5 * 8)
+        t_eval = np.arange(n + 1) * dt
+        t_final = float(t_eval[-1])
+    common = dict(glider=glider, V0=start[0], theta0=start[1], x0=start[2], y0=start[3],
+                  t_end=t_end, dt=None, method="dop853", sample_every=None)
     try:
-        sol = solve_ivp(fun, (0.0, t_end), [V0, theta0, x0, y0], method="DOP853",
-                        rtol=rtol, atol=atol, dense_output=True, events=speed, t_eval=t_eval)
-    except _ZeroSpeed:
-        return Flight(np.zeros(1), *np.array([[V0], [theta0], [x0], [y0]]), status="stalled",
-                      message="stalled: the solver evaluated the model at V = 0 exactly",
-                      **common)
+        sol = _solve(_slope(glider, "solver"), start, t_final, t_eval, rtol, atol)
+    except _Stopped as stopped:
+        status = str(stopped)
+        return Flight(np.zeros(1), *np.array(start)[:, None], status=status, final=np.array(start),
+                      message=f"the solver asked for a state outside the model ({status}); the "
+                              "arrays hold the start only", **common)
     t, states = sol.t, sol.y
     if sol.status == 1:
-        status = "stalled"
-        t_stall = float(sol.t_events[0][0])
-        t, states = np.append(t, t_stall), np.column_stack([states, sol.y_events[0][0]])
-        message = (f"stalled at t = {t_stall:.6g} s: the speed reaches zero, where the "
-                   "model is singular (dtheta/dt divides by V)")
+        status = "zero_speed"
+        t_zero = float(sol.t_events[0][0])
+        if t_zero > t[-1]:
+            t, states = np.append(t, t_zero), np.column_stack([states, sol.y_events[0][0]])
+        states[0, -1] = max(states[0, -1], 0.0)  # the event's root, within round-off of zero
+        message = (f"speed reaches zero at t = {t_zero:.6g} s, where the model is singular "
+                   "(dtheta/dt divides by V)")
     elif sol.status == 0:
-        status, message = "ok", "ok: reached t_end"
+        status, message = "ok", _stop_message(0, "dop853", t_final, dt or t_end, 0.0, t_end)
     else:
-        status, message = "diverged", f"diverged: solve_ivp failed ({sol.message})"
+        status, message = "diverged", f"solve_ivp failed: {sol.message}"
     return Flight(t, *states, status=status, message=message, steps=int(sol.t.size - 1),
                   rhs_evaluations=int(sol.nfev), dense=sol.sol, final=states[:, -1].copy(),
                   **common)
@@ -1030,8 +967,7 @@ class FrozenSolution(NamedTuple):
     values : numpy.ndarray
         The evolving variable [m/s or rad].
     status : str
-        ``"ok"``, or ``"stalled"`` when the speed reached zero (the arrays end
-        at the last valid step).
+        One of :data:`STATUSES`; the arrays end at the last valid step.
     message : str
         What happened, in words.
     """
@@ -1042,29 +978,15 @@ class FrozenSolution(NamedTuple):
     message: str
 
 
-@cache
-def _frozen_rhs(variable: str) -> Callable[..., float]:
-    """Equation 2.1 (``"V"``) or 2.2 (``"theta"``) as f(evolving, held, m, g, C_D, C_L)."""
-    evolving = getattr(MODEL, variable)
-    held = MODEL.theta if variable == "V" else MODEL.V
-    row = 0 if variable == "V" else 1
-    return sp.lambdify((evolving, held, *MODEL.parameters), MODEL.rhs[row], "math")
-
-
-def frozen_equation(
-    glider: Glider,
-    variable: str,
-    initial: float,
-    frozen: float,
-    t_end: float,
-    dt: float | None = None,
-) -> FrozenSolution:
+def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float,
+                    t_end: float, dt: float | None = None) -> FrozenSolution:
     """Solve one of equations 2.1/2.2 alone, the other variable held fixed.
 
     This is the report's step-size experiment (Section 3.1, Appendices A and
     B): ``variable="theta"`` integrates equation 2.2 at constant V,
-    ``variable="V"`` equation 2.1 at constant theta.  The single equation is
-    taken from :data:`MODEL` by substituting the frozen value.
+    ``variable="V"`` equation 2.1 at constant theta.  The frozen slope is
+    :data:`MODEL`'s right-hand side with the other rows set to zero, flown by
+    the same driver (:func:`euler_step`) or the same DOP853 reference.
 
     Parameters
     ----------
@@ -1077,7 +999,7 @@ def frozen_equation(
     frozen : float
         The value of the other variable [rad or m/s].
     t_end : float
-        End time [s].
+        End time [s], > 0.
     dt : float, optional
         Explicit Euler with this step [s] (the report's update, with
         ``round(t_end/dt)`` steps); None for the converged DOP853 solution
@@ -1086,53 +1008,383 @@ def frozen_equation(
     Returns
     -------
     FrozenSolution
-        ``(t [s], values, status, message)``; a speed that reaches zero ends
-        the solution with status ``"stalled"``.
+        ``(t [s], values, status, message)``.
     """
-    if variable not in ("V", "theta"):
-        raise ValueError(f"variable must be 'V' or 'theta'; got {variable!r}")
-    t_end = _check_range("t_end", t_end, "s", above=0.0)
+    _check_type("glider", glider, Glider, "a gh.Glider")
+    variable = _check_choice("variable", variable, ("V", "theta"))
     if variable == "theta":
-        initial = float(_check_initial("theta0", initial, "rad", positive=False))
-        frozen = float(_check_initial("V", frozen, "m/s", positive=True))
+        V = _check_range("frozen", frozen, "m/s (the speed held)", above=0.0)
+        theta = _check_real("initial", initial, "rad")
     else:
-        initial = float(_check_initial("V0", initial, "m/s", positive=True))
-        frozen = float(_check_initial("theta", frozen, "rad", positive=False))
-    f = _frozen_rhs(variable)
-    params = (frozen, *glider.values)
-    # Only the speed can leave the model (theta is unbounded, V must stay > 0).
-    lowest = 0.0 if variable == "V" else -math.inf
+        V = _check_range("initial", initial, "m/s", above=0.0)
+        theta = _check_real("frozen", frozen, "rad (the angle held)")
+    row = 0 if variable == "V" else 1
     if dt is None:
-        def speed(_t: float, u: np.ndarray) -> float:
-            return float(u[0]) if variable == "V" else 1.0
-
-        speed.terminal = True
-        sol = solve_ivp(lambda _t, u: [f(float(u[0]), *params)], (0.0, t_end), [initial],
-                        method="DOP853", rtol=1e-12, atol=1e-12, events=speed,
-                        t_eval=np.arange(math.floor(t_end) + 1.0))
+        t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e7)
+        sol = _solve(_slope(glider, "solver", variable), [V, theta, 0.0, 0.0], t_end, np.arange(math.floor(t_end) + 1.0),
+                     1e-12, 1e-12)
         if sol.status == 1:
             t_zero = float(sol.t_events[0][0])
-            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "stalled",
-                                  f"stalled: the speed reaches zero at t = {t_zero:.6g} s")
-        return FrozenSolution(sol.t, sol.y[0], "ok", "ok: reached t_end")
-    _, dt, n = _check_time(t_end, dt)
-    values = np.empty(n + 1)
-    values[0] = u = initial
-    for i in range(1, n + 1):
-        u_new = u + dt * f(u, *params)
-        if not u_new > lowest:
-            return FrozenSolution(
-                np.arange(i) * dt, values[:i], "stalled",
-                f"stalled at t = {(i - 1) * dt:.6g} s: the next Euler step (dt = {dt:.6g} s) "
-                f"would take the speed to {u_new:.3g} m/s <= 0",
-            )
-        values[i] = u = u_new
-    return FrozenSolution(np.arange(n + 1) * dt, values, "ok", "ok: reached t_end")
+            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0),
+                                  "zero_speed", f"speed reaches zero at t = {t_zero:.6g} s")
+        return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
+    t_end, dt, n = _plan(t_end, dt, per_sample=(round(t_end / dt) + 1) * 5 * 16)
+    steps, rows, (done, code, V_bad) = _drive("euler", _slope(glider, "euler", variable), (V, theta, 0.0, 0.0), dt, n, 1)
+    message = _stop_message(code, "euler", done * dt, dt, V_bad, t_end)
+    return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)
 
 
-# --------------------------------------------------------------------------
-# Physical coefficients and a drag polar (the report's Chapter 6 refinement)
-# --------------------------------------------------------------------------
+# ==========================================================================
+# 4. Analysis.
+#    Slopes, equilibrium, Jacobian and eigenvalues from the model; peaks, periods
+#    and errors of flights from section 3.
+# ==========================================================================
+def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
+    """Evaluate the right-hand side of equations 2.1-2.4.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+    V : float or array_like
+        Speed [m/s], > 0.
+    theta : float or array_like
+        Flight-path angle [rad]; broadcast against ``V``.
+
+    Returns
+    -------
+    tuple
+        ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt [m/s], dy/dt [m/s])``.
+    """
+    _check_type("glider", glider, Glider, "a gh.Glider")
+    V = _check_values("V", V, "m/s", positive=True)
+    theta = _check_values("theta", theta, "rad")
+    with np.errstate(over="raise"):
+        try:
+            slopes = _bound(glider, "numpy")(V, theta, 0.0, 0.0)
+        except FloatingPointError:
+            raise ValueError("V is too large for this glider: V**2 overflows") from None
+    shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
+    return tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
+
+
+def equilibrium(glider: Glider) -> tuple[float, float]:
+    """The steady glide: equations 4.1 and 4.2 as derived by sympy.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+
+    Returns
+    -------
+    V_eq : float
+        Equilibrium speed [m/s], ``sqrt(m g) / (CD**2 + CL**2)**(1/4)``.
+    theta_eq : float
+        Equilibrium flight-path angle [rad], ``-atan(CD/CL)``.
+    """
+    _check_type("glider", glider, Glider, "a gh.Glider")
+    V_eq, theta_eq = _lambdified("equilibrium")(*glider.values)
+    return float(V_eq), float(theta_eq)
+
+
+def jacobian(glider: Glider, V: float | None = None, theta: float | None = None) -> np.ndarray:
+    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta), by default at the equilibrium.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+    V, theta : float, optional
+        The state [m/s (> 0), rad] to evaluate it at; the equilibrium when omitted.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[[dV'/dV [1/s], dV'/dtheta [m/s**2/rad]],
+        [dtheta'/dV [rad/m], dtheta'/dtheta [1/s]]]``.
+    """
+    V_eq, theta_eq = equilibrium(glider)
+    V = V_eq if V is None else _check_range("V", V, "m/s", above=0.0)
+    theta = theta_eq if theta is None else _check_real("theta", theta, "rad")
+    try:
+        matrix = np.asarray(_lambdified("jacobian")(*glider.values, V, theta), dtype=float)
+    except (OverflowError, ZeroDivisionError):
+        matrix = np.full((2, 2), np.inf)
+    if not np.isfinite(matrix).all():
+        raise ValueError(f"V = {V:g} m/s is outside the range where this glider's Jacobian is finite")
+    return matrix
+
+
+def eigenvalues(glider: Glider) -> np.ndarray:
+    """Eigenvalues of :func:`jacobian` at the equilibrium [1/s], positive imaginary part first.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+
+    Returns
+    -------
+    numpy.ndarray
+        Two complex numbers.  For the report's gliders they are a complex pair
+        (a stable spiral); a real pair comes back sorted by decreasing value.
+    """
+    lam = np.linalg.eigvals(jacobian(glider)).astype(complex)
+    return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
+
+
+def phugoid_period(glider: Glider) -> float:
+    """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid).
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+
+    Returns
+    -------
+    float
+        The period [s].
+
+    Raises
+    ------
+    ValueError
+        When the eigenvalues are real: the linearised motion does not oscillate.
+    """
+    omega = eigenvalues(glider)[0].imag
+    if not (omega > 0 and math.isfinite(2 * math.pi / omega)):
+        raise ValueError(f"this glider (CD = {glider.CD:g}, CL = {glider.CL:g} kg/m) does not "
+                         "oscillate: its eigenvalues are real, so it has no phugoid period")
+    return 2 * math.pi / omega
+
+
+def damping_ratio(glider: Glider) -> float:
+    """Damping ratio -Re(lambda)/|lambda| [-] of the linearised oscillation.
+
+    Parameters
+    ----------
+    glider : Glider
+        Parameters.
+
+    Returns
+    -------
+    float
+        Between 0 (undamped) and 1 (critically damped) for a complex pair.
+    """
+    lam = eigenvalues(glider)[0]
+    return float(-lam.real / abs(lam))
+
+
+def _check_single(name: str, flight: Any) -> Flight:
+    _check_type(name, flight, Flight, "a gh.Flight")
+    if flight.is_batch:
+        raise ValueError(f"{name} must be a single flight; for a batch use {name}.member(i)")
+    return flight
+
+
+class Peaks(NamedTuple):
+    """Local maxima of the speed: times [s] and speeds [m/s]."""
+
+    t: np.ndarray
+    V: np.ndarray
+
+
+def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
+    """Local maxima of V(t), on the step grid or refined below the step.
+
+    A sample is a peak when it is larger than the one before and not smaller
+    than the one after (a flat top counts once).  Refinement: for a
+    fixed-step flight, the vertex of the parabola through the peak sample and
+    its two neighbours; for the reference, the root of dV/dt of its dense
+    output between the neighbours.
+
+    Parameters
+    ----------
+    flight : Flight
+        A single flight.
+    refine : bool, optional
+        False returns the grid samples themselves (what the report printed).
+
+    Returns
+    -------
+    Peaks
+        ``(t [s], V [m/s])`` of every interior maximum, in time order.
+    """
+    flight = _check_single("flight", flight)
+    _check_type("refine", refine, bool, "True or False")
+    V = np.asarray(flight.V)
+    t = np.asarray(flight.t)
+    i = np.flatnonzero((V[1:-1] > V[:-2]) & (V[1:-1] >= V[2:])) + 1
+    if not refine or i.size == 0:
+        return Peaks(t[i], V[i])
+    if flight.dense is not None:
+        dense = flight.dense
+        slopes = _bound(flight.glider)
+
+        def dV(time: float) -> float:
+            return slopes(*(float(u) for u in dense(time)))[0]
+
+        t_peak = np.array([brentq(dV, t[k - 1], t[k + 1], xtol=1e-12)
+                           if dV(t[k - 1]) > 0 > dV(t[k + 1]) else t[k] for k in i])
+        return Peaks(t_peak, np.array([dense(tp)[0] for tp in t_peak]))
+    left, mid, right = V[i - 1], V[i], V[i + 1]
+    curvature = left - 2 * mid + right
+    offset = np.where(curvature < 0, 0.5 * (left - right) / np.where(curvature < 0, curvature, 1),
+                      0.0)
+    h = t[i] - t[i - 1]
+    return Peaks(t[i] + offset * h, mid - 0.25 * (left - right) * offset)
+
+
+def oscillation_period(flight: Flight, refine: bool = True) -> float:
+    """Mean time between successive speed peaks [s].
+
+    Parameters
+    ----------
+    flight : Flight
+        A single flight with at least two speed peaks.
+    refine : bool, optional
+        Use refined peak times (True) or grid samples (False).
+
+    Returns
+    -------
+    float
+        ``(t_last_peak - t_first_peak) / (number of peaks - 1)`` [s].
+    """
+    peaks = velocity_peaks(flight, refine=refine)
+    if peaks.t.size < 2:
+        raise ValueError(
+            f"flight must have at least two speed peaks to time a period; it has "
+            f"{peaks.t.size} (fly longer, or start away from the equilibrium)")
+    return float((peaks.t[-1] - peaks.t[0]) / (peaks.t.size - 1))
+
+
+def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
+    """Observed order of convergence from three nested step sizes.
+
+    Parameters
+    ----------
+    coarse, medium, fine : float
+        One quantity (in one unit) computed with steps ``h``, ``h/ratio`` and
+        ``h/ratio**2``.
+    ratio : float, optional
+        Refinement ratio between the steps, > 1.
+
+    Returns
+    -------
+    float
+        ``log(|coarse - medium| / |medium - fine|) / log(ratio)``.
+
+    Raises
+    ------
+    ValueError
+        When two of the values are equal: the differences have reached
+        round-off and no order can be read from them.
+    """
+    coarse, medium, fine = (_check_real(name, value) for name, value in
+                            (("coarse", coarse), ("medium", medium), ("fine", fine)))
+    ratio = _check_range("ratio", ratio, "", above=1.0)
+    first, second = abs(coarse - medium), abs(medium - fine)
+    if not (first > 0 and second > 0) or not math.isfinite(first / second):
+        raise ValueError(f"coarse, medium and fine must differ ({coarse!r}, {medium!r}, "
+                         f"{fine!r}): the differences are at round-off, so no order is defined")
+    return math.log(first / second) / math.log(ratio)
+
+
+def wrap_angle(theta: Any) -> Any:
+    """Wrap angles into (-pi, pi] [rad], for plots.
+
+    Parameters
+    ----------
+    theta : float or array_like
+        Angle [rad], finite.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The same angle in (-pi, pi].
+    """
+    theta = _check_values("theta", theta, "rad")
+    return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
+
+
+def halve_until(error: Callable[[float], float], target: float, dt: float,
+                smallest: float = 2.0**-14) -> tuple[float, float]:
+    """Halve a step until an error measure meets a target.
+
+    Parameters
+    ----------
+    error : callable
+        ``error(dt)`` returns the error [any unit, >= 0; inf for "fails"]
+        obtained with step ``dt`` [s].
+    target : float
+        The error to meet [same unit], >= 0.
+    dt : float
+        First step to try [s], > 0.
+    smallest : float, optional
+        Give up below this step [s], in (0, dt].
+
+    Returns
+    -------
+    dt : float
+        The largest step of the sequence ``dt, dt/2, ...`` whose error is at
+        most ``target`` [s].
+    error : float
+        Its error.
+    """
+    if not callable(error):
+        raise ValueError(f"error must be a function of the step; got {_describe(error)}")
+    target = _check_range("target", target, "", at_least=0.0)
+    dt = _check_range("dt", dt, "s", above=0.0)
+    smallest = _check_range("smallest", smallest, "s", above=0.0, at_most=dt)
+    while dt >= smallest:
+        value = error(dt)
+        if not (isinstance(value, numbers.Real) and value >= 0):
+            raise ValueError(f"error({dt:g}) must return a number >= 0 (inf for 'fails'); "
+                             f"got {_describe(value)}")
+        if value <= target:
+            return dt, float(value)
+        dt /= 2
+    raise ValueError(f"target {target:g} is met by no step down to smallest = {smallest:g} s")
+
+
+def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
+    """Largest deviation of a fixed-step flight from the reference, per variable.
+
+    Parameters
+    ----------
+    flight : Flight
+        A single flight.
+    ref : Flight
+        The converged flight (from :func:`reference`) of the same glider and
+        start, over at least the same time span.
+
+    Returns
+    -------
+    dict
+        ``{"V": [m/s], "theta": [rad], "x": [m], "y": [m]}``: the maximum
+        absolute difference over the flight's samples.
+    """
+    flight, ref = _check_single("flight", flight), _check_single("ref", ref)
+    if ref.dense is None:
+        raise ValueError("ref must come from gh.reference (it needs dense output)")
+    starts = [(flight.V0, ref.V0), (flight.theta0, ref.theta0), (flight.x0, ref.x0),
+              (flight.y0, ref.y0)]
+    if ref.glider != flight.glider or any(a != b for a, b in starts):
+        raise ValueError("ref must be the reference of the same glider and start as flight")
+    if flight.t[-1] > ref.t[-1] * (1 + 1e-12):
+        raise ValueError(f"ref must cover the flight: it ends at t = {ref.t[-1]:g} s, the flight "
+                         f"at {flight.t[-1]:g} s")
+    exact = ref.dense(np.asarray(flight.t))
+    return {name: float(np.max(np.abs(np.asarray(getattr(flight, name)) - exact[k])))
+            for k, name in enumerate(("V", "theta", "x", "y"))}
+
+
+# ==========================================================================
+# 5. Refinement (the report's Chapter 6).
+#    Dimensionless coefficients, a drag polar, a trimmed sailplane and touchdown;
+#    uses the glider and equilibrium of sections 3 and 4.
+# ==========================================================================
 #: Sea-level air density of the ISA [kg/m**3].
 RHO_SEA_LEVEL = 1.225
 
@@ -1145,20 +1397,21 @@ def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0
 
     Parameters
     ----------
-    coefficient : float or numpy.ndarray
-        Dimensionless coefficient c [-].
+    coefficient : float or array_like
+        Dimensionless coefficient c [-], finite.
     rho : float, optional
-        Air density [kg/m**3].
+        Air density [kg/m**3], in (0, 1e3].
     wing_area : float, optional
-        Wing area S [m**2] (Table 2.1: 10 m**2).
+        Wing area S [m**2], in (0, 1e6] (Table 2.1: 10 m**2).
 
     Returns
     -------
     float or numpy.ndarray
         ``1/2 rho S c`` [kg/m].
     """
-    rho = _check_range("rho", rho, "kg/m**3", above=0.0)
-    wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0)
+    coefficient = _check_values("coefficient", coefficient, "(dimensionless)")
+    rho = _check_range("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
+    wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
     return 0.5 * rho * wing_area * np.asarray(coefficient, dtype=float)[()]
 
 
@@ -1169,11 +1422,11 @@ class DragPolar:
     Parameters
     ----------
     CD0 : float
-        Zero-lift drag coefficient [-], > 0.
+        Zero-lift drag coefficient [-], in (0, 10].
     e : float
         Oswald efficiency factor [-], in (0, 1].
     AR : float
-        Aspect ratio [-], > 0 (Table 2.1: 22.5).
+        Aspect ratio [-], in (0, 1e3] (Table 2.1: 22.5).
     """
 
     CD0: float
@@ -1181,31 +1434,20 @@ class DragPolar:
     AR: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "CD0", _check_range("CD0", self.CD0, "", above=0.0))
-        e = _check_range("e", self.e, "", above=0.0)
-        if e > 1.0:
-            raise ValueError(f"e must be in (0, 1]; got {e:g}")
-        object.__setattr__(self, "e", e)
-        object.__setattr__(self, "AR", _check_range("AR", self.AR, "", above=0.0))
+        object.__setattr__(self, "CD0", _check_range("CD0", self.CD0, "", above=0.0, at_most=10))
+        object.__setattr__(self, "e", _check_range("e", self.e, "", above=0.0, at_most=1.0))
+        object.__setattr__(self, "AR", _check_range("AR", self.AR, "", above=0.0, at_most=1e3))
 
     @classmethod
     def with_best_glide(cls, best_glide: float, e: float, AR: float) -> DragPolar:
-        """The polar whose maximum lift-to-drag ratio is ``best_glide``.
+        """The polar whose maximum lift-to-drag ratio is ``best_glide`` [-], in [1, 1e3].
 
-        Parameters
-        ----------
-        best_glide : float
-            Maximum L/D [-], > 0.
-        e, AR : float
-            Oswald factor and aspect ratio [-].
-
-        Returns
-        -------
-        DragPolar
-            With ``c_D0 = pi e AR / (4 best_glide**2)``.
+        Returns a polar with ``c_D0 = pi e AR / (4 best_glide**2)``.
         """
-        best_glide = _check_range("best_glide", best_glide, "", above=0.0)
-        return cls(math.pi * e * AR / (4 * best_glide**2), e, AR)
+        best_glide = _check_range("best_glide", best_glide, "", at_least=1.0, at_most=1e3)
+        return cls(math.pi * _check_range("e", e, "", above=0.0, at_most=1.0)
+                   * _check_range("AR", AR, "", above=0.0, at_most=1e3) / (4 * best_glide**2),
+                   e, AR)
 
     @property
     def induced_factor(self) -> float:
@@ -1213,12 +1455,13 @@ class DragPolar:
         return 1.0 / (math.pi * self.e * self.AR)
 
     def CD(self, CL: Any) -> Any:
-        """Drag coefficient [-] at lift coefficient ``CL`` [-]."""
-        return self.CD0 + self.induced_factor * np.asarray(CL, dtype=float) ** 2
+        """Drag coefficient [-] at lift coefficient ``CL`` [-] (number or array)."""
+        CL = np.asarray(_check_values("CL", CL, "(dimensionless)"))
+        return (self.CD0 + self.induced_factor * CL**2)[()]
 
     def lift_to_drag(self, CL: Any) -> Any:
-        """Lift-to-drag ratio ``CL / CD`` [-]."""
-        return np.asarray(CL, dtype=float) / self.CD(CL)
+        """Lift-to-drag ratio ``CL / CD`` [-] at lift coefficient ``CL`` [-]."""
+        return (np.asarray(_check_values("CL", CL, "(dimensionless)")) / self.CD(CL))[()]
 
     @property
     def CL_best_glide(self) -> float:
@@ -1248,21 +1491,22 @@ class SpeedPolar(NamedTuple):
 class Sailplane:
     """A glider described physically: drag polar, mass, gravity, air, wing area.
 
-    Holding a trim (a fixed c_L) turns it into the report's model with lumped
-    coefficients ``C = 1/2 rho S c`` (:meth:`glider`).
+    Holding a trim (a fixed c_L, i.e. a fixed angle of attack) turns it into
+    the report's model with lumped coefficients ``C = 1/2 rho S c``
+    (:meth:`glider`), constant during the flight.
 
     Parameters
     ----------
     polar : DragPolar
         Dimensionless drag polar.
     m : float
-        Mass [kg], > 0.
+        Mass [kg], as :class:`Glider`.
     g : float
-        Gravitational acceleration [m/s**2], > 0.
+        Gravitational acceleration [m/s**2], as :class:`Glider`.
     rho : float
-        Air density [kg/m**3], > 0.
+        Air density [kg/m**3], in (0, 1e3].
     wing_area : float
-        Wing area S [m**2], > 0 (Table 2.1: 10 m**2).
+        Wing area S [m**2], in (0, 1e6] (Table 2.1: 10 m**2).
     """
 
     polar: DragPolar
@@ -1272,25 +1516,19 @@ class Sailplane:
     wing_area: float = 10.0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.polar, DragPolar):
-            raise ValueError(f"polar must be a DragPolar; got {_describe(self.polar)}")
-        for name, unit in (("m", "kg"), ("g", "m/s**2"), ("rho", "kg/m**3"), ("wing_area", "m**2")):
-            object.__setattr__(self, name, _check_range(name, getattr(self, name), unit, above=0.0))
+        _check_type("polar", self.polar, DragPolar, "a gh.DragPolar")
+        low, high = PARAMETER_RANGE
+        for name, unit, bounds in (("m", "kg", (low, high)), ("g", "m/s**2", (low, high)),
+                                   ("rho", "kg/m**3", (0.0, 1e3)), ("wing_area", "m**2", (0.0, 1e6))):
+            value = _check_range(name, getattr(self, name), unit, above=0.0, at_most=bounds[1])
+            if value < bounds[0]:
+                raise ValueError(f"{name} must be in [{bounds[0]:g}, {bounds[1]:g}] {unit}; "
+                                 f"got {value:g}")
+            object.__setattr__(self, name, value)
 
     def glider(self, CL: float) -> Glider:
-        """The report's glider at trim ``CL``.
-
-        Parameters
-        ----------
-        CL : float
-            Trimmed (dimensionless) lift coefficient [-], > 0.
-
-        Returns
-        -------
-        Glider
-            With ``CL = 1/2 rho S c_L`` and ``CD = 1/2 rho S c_D(c_L)`` [kg/m].
-        """
-        CL = _check_range("CL", CL, "(dimensionless)", above=0.0)
+        """The report's glider at trim ``CL`` [-], > 0: lumped ``CL`` and ``CD`` [kg/m]."""
+        CL = _check_range("CL", CL, "(dimensionless)", above=0.0, at_most=100.0)
         return Glider(m=self.m, g=self.g,
                       CD=float(lumped(self.polar.CD(CL), self.rho, self.wing_area)),
                       CL=float(lumped(CL, self.rho, self.wing_area)))
@@ -1298,20 +1536,11 @@ class Sailplane:
     def speed_polar(self, CL: Any) -> SpeedPolar:
         """Sink rate against airspeed of the steady glide, trim by trim.
 
-        Each trim is the model's equilibrium (:func:`equilibrium`, from sympy);
-        the sink rate is ``-V_eq sin(theta_eq)``.
-
-        Parameters
-        ----------
-        CL : array_like
-            Trimmed lift coefficients [-].
-
-        Returns
-        -------
-        SpeedPolar
+        Each trim ``CL`` [-] (number or array) is the model's equilibrium
+        (:func:`equilibrium`, from sympy); the sink rate is ``-V_eq sin(theta_eq)``.
         """
         V, sink, ratio = [], [], []
-        for c in np.atleast_1d(np.asarray(CL, dtype=float)):
+        for c in np.atleast_1d(_check_values("CL", CL, "(dimensionless)", positive=True)):
             glider = self.glider(float(c))
             V_eq, theta_eq = equilibrium(glider)
             V.append(V_eq)
@@ -1320,29 +1549,14 @@ class Sailplane:
         return SpeedPolar(np.array(V), np.array(sink), np.array(ratio))
 
     def trim_for_speed(self, V: float) -> float:
-        """The trimmed lift coefficient whose steady glide flies at airspeed ``V``.
-
-        Parameters
-        ----------
-        V : float
-            Airspeed [m/s], > 0.
-
-        Returns
-        -------
-        float
-            c_L [-], found by root finding on the model's equilibrium speed.
-        """
+        """The trimmed c_L [-] whose steady glide flies at airspeed ``V`` [m/s], by root finding."""
         V = _check_range("V", V, "m/s", above=0.0)
-
-        def excess(c: float) -> float:
-            return self.speed_polar([c]).V[0] - V
-
         low, high = 1e-4, 10.0
-        if not excess(low) > 0 > excess(high):
-            raise ValueError(
-                f"V must be a steady-glide speed for c_L in [{low:g}, {high:g}]; got {V:g}"
-            )
-        return float(brentq(excess, low, high, xtol=1e-14))
+        fastest, slowest = self.speed_polar([low]).V[0], self.speed_polar([high]).V[0]
+        if not slowest < V < fastest:
+            raise ValueError(f"V must be a steady-glide speed for c_L in [{low:g}, {high:g}], "
+                             f"i.e. in ({slowest:.4g}, {fastest:.4g}) m/s; got {V:g}")
+        return float(brentq(lambda c: self.speed_polar([c]).V[0] - V, low, high, xtol=1e-14))
 
 
 class Touchdown(NamedTuple):
@@ -1358,7 +1572,7 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
 
     For the reference the crossing is the root of y(t) of its dense output;
     for a fixed-step flight, linear interpolation between the two samples
-    around it (exact for a straight glide).
+    around it (exact for a straight glide).  Never the last sample.
 
     Parameters
     ----------
@@ -1374,19 +1588,18 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
     Raises
     ------
     ValueError
-        If the flight does not reach the ground.
+        If the flight does not start above the ground or does not reach it.
     """
-    if flight.is_batch:
-        raise ValueError("touchdown needs a single flight; use flight.member(i)")
+    flight = _check_single("flight", flight)
+    ground = _check_real("ground", ground, "m")
     y = np.asarray(flight.y) - ground
     below = np.flatnonzero(y <= 0)
     if y[0] <= 0:
-        raise ValueError(f"the flight starts at y = {flight.y[0]:g} m, not above the ground")
+        raise ValueError(f"flight must start above the ground; it starts at y = "
+                         f"{flight.y[0]:g} m, ground = {ground:g} m")
     if below.size == 0:
-        raise ValueError(
-            f"the flight ends at y = {flight.y[-1]:.4g} m, above the ground at {ground:g} m: "
-            "fly longer (t_end)"
-        )
+        raise ValueError(f"flight must reach the ground at {ground:g} m; it ends at y = "
+                         f"{flight.y[-1]:.4g} m: fly longer (t_end)")
     k = int(below[0])
     t0, t1 = float(flight.t[k - 1]), float(flight.t[k])
     if flight.dense is not None:
@@ -1395,192 +1608,31 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
         V_hit, _, x_hit, _ = dense(t_hit)
         return Touchdown(float(t_hit), float(x_hit), float(V_hit))
     fraction = y[k - 1] / (y[k - 1] - y[k])
+
     def between(a: np.ndarray) -> float:
         return float(a[k - 1] + fraction * (a[k] - a[k - 1]))
+
     return Touchdown(t0 + fraction * (t1 - t0), between(np.asarray(flight.x)),
                      between(np.asarray(flight.V)))
 
 
-# --------------------------------------------------------------------------
-# Analysis
-# --------------------------------------------------------------------------
-class Peaks(NamedTuple):
-    """Local maxima of the speed: times [s] and speeds [m/s]."""
-
-    t: np.ndarray
-    V: np.ndarray
-
-
-def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
-    """Local maxima of V(t), on the step grid or refined below the step.
-
-    A sample is a peak when it is larger than the one before and not smaller
-    than the one after.  Refinement: for a fixed-step flight, the vertex of
-    the parabola through the peak sample and its two neighbours; for the
-    reference, the root of dV/dt of its dense output between the neighbours.
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight.
-    refine : bool, optional
-        False returns the grid samples themselves (what the report printed).
-
-    Returns
-    -------
-    Peaks
-        ``(t [s], V [m/s])`` of every interior maximum, in time order.
-    """
-    if flight.is_batch:
-        raise ValueError("velocity_peaks needs a single flight; use flight.member(i)")
-    V = np.asarray(flight.V)
-    t = np.asarray(flight.t)
-    i = np.flatnonzero((V[1:-1] > V[:-2]) & (V[1:-1] >= V[2:])) + 1
-    if not refine or i.size == 0:
-        return Peaks(t[i], V[i])
-    if flight.dense is not None:
-        f = _rhs_math()
-        dense = flight.dense
-
-        def dV(time: float) -> float:
-            state = dense(time)
-            return f(float(state[0]), float(state[1]), *flight.glider.values)[0]
-
-        t_peak = np.array([brentq(dV, t[k - 1], t[k + 1], xtol=1e-12) if dV(t[k - 1]) > 0 >
-                           dV(t[k + 1]) else t[k] for k in i])
-        return Peaks(t_peak, np.array([dense(tp)[0] for tp in t_peak]))
-    left, mid, right = V[i - 1], V[i], V[i + 1]
-    curvature = left - 2 * mid + right
-    offset = np.where(curvature < 0, 0.5 * (left - right) / np.where(curvature < 0, curvature, 1),
-                      0.0)
-    h = t[i] - t[i - 1]
-    return Peaks(t[i] + offset * h, mid - 0.25 * (left - right) * offset)
-
-
-def oscillation_period(flight: Flight, refine: bool = True) -> float:
-    """Mean time between successive speed peaks [s].
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight with at least two speed peaks.
-    refine : bool, optional
-        Use refined peak times (True) or grid samples (False).
-
-    Returns
-    -------
-    float
-        ``(t_last_peak - t_first_peak) / (number of peaks - 1)`` [s].
-    """
-    peaks = velocity_peaks(flight, refine=refine)
-    if peaks.t.size < 2:
-        raise ValueError(
-            f"oscillation_period needs at least two speed peaks; the flight has "
-            f"{peaks.t.size} (fly longer, or start away from the equilibrium)"
-        )
-    return float((peaks.t[-1] - peaks.t[0]) / (peaks.t.size - 1))
-
-
-def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
-    """Observed order of convergence from three nested step sizes.
-
-    Parameters
-    ----------
-    coarse, medium, fine : float
-        One quantity (in one unit) computed with steps ``h``, ``h/ratio`` and
-        ``h/ratio**2``.
-    ratio : float, optional
-        Refinement ratio between the steps.
-
-    Returns
-    -------
-    float
-        ``log(|coarse - medium| / |medium - fine|) / log(ratio)``.
-    """
-    return math.log(abs(coarse - medium) / abs(medium - fine)) / math.log(ratio)
-
-
-def wrap_angle(theta: Any) -> Any:
-    """Wrap angles into (-pi, pi] [rad], for plots.
-
-    Parameters
-    ----------
-    theta : float or numpy.ndarray
-        Angle [rad].
-
-    Returns
-    -------
-    float or numpy.ndarray
-        The same angle in (-pi, pi].
-    """
-    return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
-
-
-def halve_until(
-    error: Callable[[float], float], target: float, dt: float, smallest: float = 2.0**-14
-) -> tuple[float, float]:
-    """Halve a step until an error measure meets a target.
-
-    Parameters
-    ----------
-    error : callable
-        ``error(dt)`` returns the error [any unit] obtained with step ``dt`` [s].
-    target : float
-        The error to meet [same unit].
-    dt : float
-        First step to try [s].
-    smallest : float, optional
-        Give up below this step [s].
-
-    Returns
-    -------
-    dt : float
-        The largest step of the sequence ``dt, dt/2, ...`` whose error is at
-        most ``target`` [s].
-    error : float
-        Its error.
-    """
-    while dt >= smallest:
-        value = error(dt)
-        if value <= target:
-            return dt, value
-        dt /= 2
-    raise ValueError(f"no step down to {smallest:g} s meets the target {target:g}")
-
-
-def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
-    """Largest deviation of a fixed-step flight from the reference, per variable.
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight.
-    ref : Flight
-        The converged flight (from :func:`reference`) over at least the same
-        time span.
-
-    Returns
-    -------
-    dict
-        ``{"V": [m/s], "theta": [rad], "x": [m], "y": [m]}``: the maximum
-        absolute difference over the flight's samples.
-    """
-    if ref.dense is None:
-        raise ValueError("ref must come from gh.reference (it needs dense output)")
-    exact = ref.dense(np.asarray(flight.t))
-    return {name: float(np.max(np.abs(np.asarray(getattr(flight, name)) - exact[k])))
-            for k, name in enumerate(("V", "theta", "x", "y"))}
-
-
-# --------------------------------------------------------------------------
-# Reproduction ledger
-# --------------------------------------------------------------------------
+# ==========================================================================
+# 6. The reproduction ledger.
+#    Claims of the report against our numbers, with computed verdicts; saved as JSON.
+# ==========================================================================
 #: Where notebooks write what they make (figures, ledgers): ``build/`` beside
 #: this module, or the folder named by the environment variable GLIDER_BUILD
 #: (parameterised runs use it so that they do not overwrite the report's files).
 BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build")
 
 VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
+
+
+def _number_or_text(text: str) -> Any:
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def _printed_tolerance(printed: str) -> float:
@@ -1629,6 +1681,9 @@ class Claim:
     tolerance: float | None
     note: str
 
+    def __post_init__(self) -> None:
+        _check_choice("verdict", self.verdict, VERDICTS)
+
     @property
     def verdict_text(self) -> str:
         """The verdict with the size of a difference, e.g. ``"differs (+165 m)"``."""
@@ -1647,7 +1702,7 @@ class Ledger:
     """
 
     def __init__(self, notebook: str) -> None:
-        self.notebook = notebook
+        self.notebook = _check_name("notebook", notebook)
         self.rows: list[Claim] = []
 
     def add(
@@ -1695,6 +1750,18 @@ class Ledger:
         -------
         Claim
         """
+        for name, text in (("id", id), ("section", section), ("claim", claim), ("unit", unit),
+                           ("note", note)):
+            _check_type(name, text, str, "a string")
+        if report is not None:
+            _check_type("report", report, str, "the printed value as a string, e.g. '50.83', or None")
+            _check_real("report", _number_or_text(report), "as printed")
+        reproduced, reference = (None if v is None else _check_real(name, v) for name, v in
+                                 (("reproduced", reproduced), ("reference", reference)))
+        if tol is not None:
+            tol = _check_range("tol", tol, unit, above=0.0)
+        for name, flag in (("bound", bound), ("consistent", consistent)):
+            _check_type(name, flag, bool, "True or False")
         difference = tolerance = None
         if report is None:
             verdict = "n/a"
@@ -1729,13 +1796,11 @@ class Ledger:
         return {v: sum(r.verdict == v for r in self.rows) for v in VERDICTS}
 
     def save(self) -> Path:
-        """Write the rows to ``build/ledger/<notebook>.json`` and return the path."""
-        import json
-
+        """Write the rows to ``build/ledger/<notebook>.json`` (strict JSON) and return the path."""
         path = BUILD / "ledger" / f"{self.notebook}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
         rows = [dataclasses.asdict(r) for r in self.rows]
-        path.write_text(json.dumps(rows, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        path.write_text(json.dumps(rows, indent=1, ensure_ascii=False, allow_nan=False) + "\n", encoding="utf-8")
         return path
 
     def _cells(self) -> list[list[str]]:
@@ -1778,6 +1843,12 @@ class Ledger:
         return "\n".join(lines)
 
 
+
+
+# ==========================================================================
+# 7. Plots, figures and explorers.
+#    Plot helpers take ax=None and return the Axes; one place sets the style.
+# ==========================================================================
 #: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
 BATCH_ENV = "GLIDER_BATCH"
 
@@ -1798,6 +1869,8 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     **controls
         Passed to ``ipywidgets.interact`` (widgets or abbreviations).
     """
+    if not callable(function):
+        raise ValueError(f"function must be a function that draws; got {_describe(function)}")
     if os.environ.get(BATCH_ENV, "") not in ("", "0"):
         function()
         names = ", ".join(controls)
@@ -1818,14 +1891,15 @@ def save_figure(fig: plt.Figure, name: str) -> None:
     name : str
         File stem, e.g. ``"fig_3_6"``.
     """
-    path = BUILD / "figures" / f"{name}.png"
+    _check_type("fig", fig, plt.Figure, "a matplotlib Figure")
+    path = BUILD / "figures" / f"{_check_name('name', name)}.png"
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
 
 
 # --------------------------------------------------------------------------
-# Plots
-# --------------------------------------------------------------------------
+
+
 #: Axis label (quantity and unit) of every state variable and of time.
 LABELS = {
     "t": "time t (s)",
@@ -1854,7 +1928,7 @@ def use_style() -> None:
 
 
 def _axes(ax: plt.Axes | None) -> plt.Axes:
-    return plt.subplots()[1] if ax is None else ax
+    return plt.subplots()[1] if ax is None else _check_type("ax", ax, plt.Axes, "a matplotlib Axes")
 
 
 def plot_time_series(
@@ -1877,8 +1951,8 @@ def plot_time_series(
     -------
     matplotlib.axes.Axes
     """
-    if quantity not in ("V", "theta", "x", "y"):
-        raise ValueError(f"quantity must be one of 'V', 'theta', 'x', 'y'; got {quantity!r}")
+    _check_type("flight", flight, Flight, "a gh.Flight")
+    quantity = _check_choice("quantity", quantity, ("V", "theta", "x", "y"))
     ax = _axes(ax)
     ax.plot(flight.t, getattr(flight, quantity), **style)
     ax.set_xlabel(LABELS["t"])
@@ -1902,6 +1976,7 @@ def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) ->
     -------
     matplotlib.axes.Axes
     """
+    _check_type("flight", flight, Flight, "a gh.Flight")
     ax = _axes(ax)
     ax.plot(flight.x, flight.y, **style)
     ax.set_xlabel(LABELS["x"])
@@ -1929,11 +2004,14 @@ def plot_phase(
     -------
     matplotlib.axes.Axes
     """
+    _check_type("flight", flight, Flight, "a gh.Flight")
+    _check_type("wrap", wrap, bool, "True or False")
     ax = _axes(ax)
     theta = np.ma.asarray(flight.theta)
     V = np.ma.asarray(flight.V)
     if wrap:
-        wrapped = np.ma.MaskedArray(wrap_angle(np.ma.getdata(theta)), mask=np.ma.getmask(theta))
+        wrapped = np.ma.MaskedArray(np.pi - np.mod(np.pi - np.ma.getdata(theta), 2 * np.pi),
+                                    mask=np.ma.getmask(theta))
         jump = np.zeros(wrapped.shape, dtype=bool)
         jump[1:] = np.abs(np.diff(np.ma.getdata(wrapped), axis=0)) > np.pi
         theta = np.ma.masked_where(jump, wrapped)
@@ -1975,6 +2053,10 @@ def plot_direction_field(
     -------
     matplotlib.axes.Axes
     """
+    _check_type("glider", glider, Glider, "a gh.Glider")
+    V_range = _check_window("V_range", V_range, "m/s", positive=True)
+    theta_range = _check_window("theta_range", theta_range, "rad")
+    resolution = int(_check_range("resolution", resolution, "points", at_least=2, at_most=2000))
     ax = _axes(ax)
     V = np.linspace(*V_range, resolution)
     theta = np.linspace(*theta_range, resolution)
@@ -2003,3 +2085,14 @@ def plot_direction_field(
     ax.set_xlim(V_range)
     ax.set_ylim(theta_range)
     return ax
+
+
+def _check_window(name: str, window: Any, unit: str, *, positive: bool = False) -> tuple:
+    """A (low, high) pair of finite numbers with low < high."""
+    if not isinstance(window, tuple | list) or len(window) != 2:
+        raise ValueError(f"{name} must be a pair (low, high) in {unit}; got {_describe(window)}")
+    low, high = (_check_values(f"{name}[{k}]", v, unit, positive=positive)
+                 for k, v in enumerate(window))
+    if not (np.ndim(low) == np.ndim(high) == 0 and low < high):
+        raise ValueError(f"{name} must be (low, high) with low < high; got {window!r}")
+    return float(low), float(high)

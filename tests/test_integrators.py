@@ -97,9 +97,9 @@ CLIMB = (2.0, math.pi / 2)
 @pytest.mark.parametrize("method", ["euler", "rk4"])
 def test_slow_vertical_climb_stalls_with_a_message(glider, method):
     flight = gh.simulate(glider, *CLIMB, 10.0, 1 / 64, method)
-    assert flight.status == "stalled"
+    assert flight.status == "zero_speed"
     assert flight.t[-1] == pytest.approx(0.2, abs=0.02)
-    assert "stalled at t = " in flight.message
+    assert "speed reaches zero at t = " in flight.message
     assert "smaller dt" in flight.message
     for values in (flight.V, flight.theta, flight.x, flight.y):
         assert np.isfinite(values).all()
@@ -117,10 +117,10 @@ def test_reference_stalls_when_speed_reaches_zero_within_its_tolerance(glider):
     # Straight up at 1 cm/s the path turns only at V ~ 1e-12 m/s: below what
     # atol = 1e-9 resolves, so the speed event fires as V hits zero at V0/g.
     flight = gh.reference(glider, 0.01, math.pi / 2, 1.0, rtol=1e-6, atol=1e-9)
-    assert flight.status == "stalled"
+    assert flight.status == "zero_speed"
     assert flight.t[-1] == pytest.approx(0.01 / glider.g, rel=1e-6)
     assert flight.V.min() >= 0.0
-    assert "the speed reaches zero" in flight.message
+    assert "speed reaches zero" in flight.message
 
 
 def test_non_finite_state_is_diverged():
@@ -137,7 +137,7 @@ def test_batch_equals_separate_runs(glider, method, sample_every):
     starts = [(5.0, -0.2), CLIMB, (30.0, 0.1), (40.0, -math.pi / 4)]
     V0, theta0 = (np.array(column) for column in zip(*starts, strict=True))
     batch = gh.simulate(glider, V0, theta0, 20.0, 1 / 64, method, sample_every=sample_every)
-    assert list(batch.status) == ["ok", "stalled", "ok", "ok"]
+    assert list(batch.status) == ["ok", "zero_speed", "ok", "ok"]
     assert batch.V.shape == (batch.t.size, 4)
     for index, (V_start, theta_start) in enumerate(starts):
         alone = gh.simulate(glider, V_start, theta_start, 20.0, 1 / 64, method,
