@@ -726,12 +726,12 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
             "non-finite state. The arrays end at the last valid step; use a smaller dt.")
 
 
-def _plan(t_end: Any, dt: Any, width: int = 1, per_sample: int = 0, working: int = 0,
-          ) -> tuple[float, float, int]:
+def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, every: int = 1,
+          working: int = 0) -> tuple[float, float, int]:
     """Check a time span and step; refuse work or memory beyond the limits.
 
-    ``per_sample`` and ``working`` are bytes per stored step and bytes of
-    working memory; returns ``(t_end, dt, n)`` with ``n = round(t_end / dt)`` steps.
+    ``sample_bytes`` is the memory of one kept step and ``working`` the working
+    memory [bytes]; returns ``(t_end, dt, n)`` with ``n = round(t_end / dt)`` steps.
     """
     t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e9)
     dt = _check_range("dt", dt, "s", above=0.0)
@@ -744,7 +744,7 @@ def _plan(t_end: Any, dt: Any, width: int = 1, per_sample: int = 0, working: int
             f"beyond the limit of {MAX_FLIGHT_STEPS:.3g} (minutes of work): use a larger dt, a "
             "shorter t_end or fewer flights")
     n = round(t_end / dt)
-    needed = per_sample + working
+    needed = (n // every + 2) * sample_bytes + working
     if needed > MAX_MEMORY_BYTES:
         raise ValueError(
             f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
@@ -818,9 +818,8 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
         every = int(_check_range("sample_every", sample_every, "steps", at_least=1))
         if every != sample_every:
             raise ValueError(f"sample_every must be a whole number of steps; got {sample_every!r}")
-    samples = n // every + 2
-    # Stored: the kept states, then one array of them; working: about 40 arrays in an RK4 step.
-    _plan(t_end, dt, width, per_sample=samples * (4 * width + 1) * 16, working=40 * 8 * width)
+    # Kept: the states, then one array of them; working: about 40 arrays in an RK4 step.
+    _plan(t_end, dt, width, sample_bytes=(4 * width + 1) * 16, every=every, working=320 * width)
     common = dict(glider=glider, t_end=t_end, dt=dt, method=method, sample_every=sample_every)
     evaluations = EVALUATIONS_PER_STEP[method]
     if not batch:
@@ -919,15 +918,15 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
         ``(V, theta, x, y)`` at any time in the flight.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
-    start = [float(_check_initial("V0", V0, "m/s", positive=True)),
-             *(float(_check_real(name, value, "m" if name != "theta0" else "rad"))
+    start = [_check_range("V0", V0, "m/s", above=0.0),
+             *(_check_real(name, value, "m" if name != "theta0" else "rad")
                for name, value in (("theta0", theta0), ("x0", x0), ("y0", y0)))]
     rtol = _check_range("rtol", rtol, "", at_least=1e-14, at_most=1e-2)
     atol = _check_range("atol", atol, "", at_least=1e-14, at_most=1e-2)
     t_end = _check_range("t_end", t_end, "s", above=0.0)
     t_eval, t_final = None, t_end
     if dt is not None:
-        _, dt, n = _plan(t_end, dt, per_sample=(round(t_end / dt) + 1) * 5 * 8)
+        _, dt, n = _plan(t_end, dt, sample_bytes=5 * 8)
         t_eval = np.arange(n + 1) * dt
         t_final = float(t_eval[-1])
     common = dict(glider=glider, V0=start[0], theta0=start[1], x0=start[2], y0=start[3],
@@ -1028,7 +1027,7 @@ def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float
             return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0),
                                   "zero_speed", f"speed reaches zero at t = {t_zero:.6g} s")
         return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
-    t_end, dt, n = _plan(t_end, dt, per_sample=(round(t_end / dt) + 1) * 5 * 16)
+    t_end, dt, n = _plan(t_end, dt, sample_bytes=5 * 16)
     steps, rows, (done, code, V_bad) = _drive("euler", _slope(glider, "euler", variable), (V, theta, 0.0, 0.0), dt, n, 1)
     message = _stop_message(code, "euler", done * dt, dt, V_bad, t_end)
     return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)
@@ -1059,13 +1058,13 @@ def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
     _check_type("glider", glider, Glider, "a gh.Glider")
     V = _check_values("V", V, "m/s", positive=True)
     theta = _check_values("theta", theta, "rad")
-    with np.errstate(over="raise"):
-        try:
-            slopes = _bound(glider, "numpy")(V, theta, 0.0, 0.0)
-        except FloatingPointError:
-            raise ValueError("V is too large for this glider: V**2 overflows") from None
+    with np.errstate(all="ignore"):
+        slopes = _bound(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, 0.0)
     shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
-    return tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
+    slopes = tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
+    if not all(np.isfinite(s).all() for s in slopes):
+        raise ValueError("V is too large for this glider: the slopes overflow (V**2 > 1.8e308)")
+    return slopes
 
 
 def equilibrium(glider: Glider) -> tuple[float, float]:
@@ -1927,6 +1926,14 @@ def use_style() -> None:
     })
 
 
+def _plot(ax: plt.Axes, *data: Any, **style: Any) -> None:
+    """``ax.plot`` with matplotlib's complaints about a style keyword as a ValueError."""
+    try:
+        ax.plot(*data, **style)
+    except (AttributeError, TypeError, ValueError) as error:
+        raise ValueError(f"style {sorted(style)} is not accepted by Axes.plot: {error}") from None
+
+
 def _axes(ax: plt.Axes | None) -> plt.Axes:
     return plt.subplots()[1] if ax is None else _check_type("ax", ax, plt.Axes, "a matplotlib Axes")
 
@@ -1954,7 +1961,7 @@ def plot_time_series(
     _check_type("flight", flight, Flight, "a gh.Flight")
     quantity = _check_choice("quantity", quantity, ("V", "theta", "x", "y"))
     ax = _axes(ax)
-    ax.plot(flight.t, getattr(flight, quantity), **style)
+    _plot(ax, flight.t, getattr(flight, quantity), **style)
     ax.set_xlabel(LABELS["t"])
     ax.set_ylabel(LABELS[quantity])
     return ax
@@ -1978,7 +1985,7 @@ def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) ->
     """
     _check_type("flight", flight, Flight, "a gh.Flight")
     ax = _axes(ax)
-    ax.plot(flight.x, flight.y, **style)
+    _plot(ax, flight.x, flight.y, **style)
     ax.set_xlabel(LABELS["x"])
     ax.set_ylabel(LABELS["y"])
     return ax
@@ -2016,7 +2023,7 @@ def plot_phase(
         jump[1:] = np.abs(np.diff(np.ma.getdata(wrapped), axis=0)) > np.pi
         theta = np.ma.masked_where(jump, wrapped)
         V = np.ma.masked_where(jump, V)
-    ax.plot(V, theta, **style)
+    _plot(ax, V, theta, **style)
     ax.set_xlabel(LABELS["V"])
     ax.set_ylabel(LABELS["theta"])
     return ax

@@ -2,6 +2,7 @@
 
 import matplotlib
 import pytest
+from hypothesis import settings
 
 import glider_helpers as gh
 
@@ -27,3 +28,9 @@ def glider():
 def flight_4_4_reference(glider):
     """The converged Section 4.4 flight (V0 = 5 m/s, theta0 = -0.2 rad, 2000 s)."""
     return gh.reference(glider, 5.0, -0.2, 2000.0)
+
+
+# Property tests are reproducible: the same examples on every machine and run, no database.
+settings.register_profile("glider", derandomize=True, database=None, deadline=None,
+                          print_blob=True)
+settings.load_profile("glider")

@@ -68,3 +68,37 @@ def test_plot_helpers_label_axes_and_return_them(glider):
     ax = gh.plot_time_series(flight, "theta")
     assert ax.get_ylabel() == "flight-path angle θ (rad)"
     plt.close(ax.figure)
+
+
+def test_max_errors_is_the_largest_deviation_not_the_last(glider):
+    ref = gh.reference(glider, 30.0, -0.1, 10.0)
+    t = np.linspace(0.0, 10.0, 41)
+    exact = ref.dense(t)
+    bump = 0.37 * np.exp(-(((t - 4.0) / 0.5) ** 2))  # largest (0.37) at t = 4 s, ~0 at the end
+    flight = gh.Flight(t, exact[0] + bump, exact[1] - 0.5 * bump, exact[2] + 2 * bump,
+                       exact[3], "ok", "", glider, 30.0, -0.1, 10.0, 0.25, "euler")
+    errors = gh.max_errors(flight, ref)
+    assert errors["V"] == pytest.approx(0.37, rel=1e-9)
+    assert errors["theta"] == pytest.approx(0.185, rel=1e-9)
+    assert errors["x"] == pytest.approx(0.74, rel=1e-9)
+    assert errors["y"] < 1e-9
+
+
+def test_max_errors_of_the_report_step_on_the_section_4_4_flight(glider, flight_4_4_reference):
+    # The central finding of 02_step_size: Euler at 1/64 s misses 0.1 m/s and 0.001 rad.
+    euler = gh.simulate(glider, 5.0, -0.2, 2000.0, 1 / 64)
+    errors = gh.max_errors(euler, flight_4_4_reference)
+    assert errors["V"] == pytest.approx(1.136, abs=5e-4)
+    assert errors["theta"] == pytest.approx(0.03129, abs=5e-6)
+
+
+def test_a_flat_topped_peak_is_one_peak():
+    t = np.arange(7.0)
+    V = np.array([0.0, 1.0, 3.0, 3.0, 1.0, 0.0, 0.0])
+    flight = gh.Flight(t, V, 0 * t, 0 * t, 0 * t, "ok", "", gh.Glider(), 1.0, 0.0, 6.0, 1.0,
+                       "euler")
+    on_grid = gh.velocity_peaks(flight, refine=False)
+    assert on_grid.t == pytest.approx([2.0])
+    refined = gh.velocity_peaks(flight)
+    assert refined.t == pytest.approx([2.5])  # the parabola through 1, 3, 3 peaks halfway
+    assert refined.V == pytest.approx([3.25])

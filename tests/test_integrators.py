@@ -119,7 +119,8 @@ def test_reference_stalls_when_speed_reaches_zero_within_its_tolerance(glider):
     flight = gh.reference(glider, 0.01, math.pi / 2, 1.0, rtol=1e-6, atol=1e-9)
     assert flight.status == "zero_speed"
     assert flight.t[-1] == pytest.approx(0.01 / glider.g, rel=1e-6)
-    assert flight.V.min() >= 0.0
+    assert flight.final[0] == pytest.approx(0.0, abs=1e-9)  # the event's root
+    assert (flight.V[:-1] > 1e-6).all()
     assert "speed reaches zero" in flight.message
 
 
@@ -154,3 +155,41 @@ def test_batch_masks_what_follows_a_stall(glider):
     assert np.ma.count_masked(batch.V[:, 1]) == 0
     assert np.ma.count_masked(batch.V[:, 0]) == batch.t.size - (batch.steps[0] + 1)
     assert np.isfinite(np.ma.getdata(batch.V)).all()
+
+
+def test_frozen_speed_equation_against_its_closed_form(glider):
+    # theta frozen at 0: m dV/dt = -C_D V**2, so V(t) = V0 / (1 + C_D V0 t / m).
+    solution = gh.frozen_equation(glider, "V", 25.8, 0.0, 200.0)
+    exact = 25.8 / (1 + glider.CD * 25.8 * solution.t / glider.m)
+    assert solution.status == "ok"
+    assert solution.t == pytest.approx(np.arange(201.0))
+    assert solution.values == pytest.approx(exact, rel=1e-10)
+    def euler_error(dt):
+        euler = gh.frozen_equation(glider, "V", 25.8, 0.0, 200.0, dt)
+        return np.max(np.abs(euler.values - 25.8 / (1 + glider.CD * 25.8 * euler.t / glider.m)))
+
+    assert euler_error(0.5) == pytest.approx(0.00621, abs=5e-6)
+    assert euler_error(1.0) / euler_error(0.5) == pytest.approx(2.0, abs=0.01)  # first order
+
+
+@pytest.mark.parametrize(("t_end", "dt", "steps"), [(0.3, 0.1, 3), (1.0, 0.1, 10), (0.7, 0.1, 7),
+                                                    (2.0, 1 / 3, 6)])
+def test_step_count_is_round_t_end_over_dt_everywhere(glider, t_end, dt, steps):
+    assert gh.simulate(glider, 30.0, -0.1, t_end, dt).steps == steps
+    assert gh.simulate(glider, 30.0, -0.1, t_end, dt, "rk4").t.size == steps + 1
+    assert gh.frozen_equation(glider, "V", 30.0, 0.0, t_end, dt).t.size == steps + 1
+    assert gh.reference(glider, 30.0, -0.1, t_end, dt=dt).t.size == steps + 1
+
+
+def test_a_step_that_lands_exactly_on_zero_speed_stops_there():
+    # m = 1, C_D = 0, straight up: dV/dt = -g exactly, so V0 = g dt reaches V = 0.0 in one step.
+    glider = gh.Glider(m=1.0, CD=0.0)
+    V0 = glider.g * 0.5
+    assert V0 + 0.5 * gh.rhs(glider, V0, math.pi / 2)[0] == 0.0
+    alone = gh.simulate(glider, V0, math.pi / 2, 2.0, 0.5)
+    batch = gh.simulate(glider, np.array([V0, 30.0]), np.array([math.pi / 2, 0.0]), 2.0, 0.5)
+    assert alone.status == batch.status[0] == "zero_speed"
+    assert alone.steps == batch.steps[0] == 0
+    assert alone.message == batch.message[0]
+    assert "V = 0 m/s <= 0" in alone.message
+    assert batch.status[1] == "ok"

@@ -98,3 +98,20 @@ def test_drag_free_glider_is_undamped():
     glider = gh.Glider(CD=0.0)
     assert gh.equilibrium(glider)[1] == 0.0
     assert gh.damping_ratio(glider) == pytest.approx(0.0, abs=1e-15)
+
+
+def test_the_helper_defaults_are_the_report_values():
+    # Table 2.1 and Section 3.1.4: what every notebook relies on when it passes nothing.
+    assert gh.Glider().values == (390.0, 9.81, 0.04, 1.48)
+    assert gh.RHO_SEA_LEVEL == 1.225
+    plane = gh.Sailplane(gh.DragPolar(0.01, 0.9, 22.5))
+    assert (plane.m, plane.g, plane.rho, plane.wing_area) == (390.0, 9.81, 1.225, 10.0)
+    assert gh.lumped(1.0) == pytest.approx(6.125, rel=1e-15)  # 1/2 rho S with S = 10 m**2
+
+
+def test_the_reference_defaults_to_rtol_and_atol_1e_12(glider):
+    default = gh.reference(glider, 30.0, -0.1, 50.0)
+    explicit = gh.reference(glider, 30.0, -0.1, 50.0, rtol=1e-12, atol=1e-12)
+    looser = gh.reference(glider, 30.0, -0.1, 50.0, rtol=1e-11, atol=1e-11)
+    assert np.array_equal(default.final, explicit.final)
+    assert default.rhs_evaluations > looser.rhs_evaluations
