@@ -1,4 +1,4 @@
-# Every target that CI or the README names is defined here; CI runs `make lint test`.
+# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test`.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
@@ -11,10 +11,21 @@ KERNEL := glider
 NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 # An inherited backend (e.g. MPLBACKEND=Agg) must not decide how notebooks draw.
 unexport MPLBACKEND
+# Caches and runtime files live in build/, so a read-only or unusual HOME changes nothing
+# (matplotlib would warn on stderr, which nbval counts as an output).
+CACHE := $(CURDIR)/build/.cache
+export MPLCONFIGDIR := $(CACHE)/matplotlib
+export IPYTHONDIR := $(CACHE)/ipython
+export JUPYTER_RUNTIME_DIR := $(CACHE)/jupyter-runtime
+export XDG_CACHE_HOME := $(CACHE)
+$(shell mkdir -p $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_RUNTIME_DIR))
+# make run hands these to Python through the environment; no shell ever re-reads them.
+export NB P
 # Unattended runs: explorers draw their default instead of starting widgets (see gh.explore).
 BATCH := GLIDER_BATCH=1
+TOOLS := $(BIN)/python tests/notebook_tools.py
 
-.PHONY: help setup test test-unit test-notebooks notebooks lab lint report run sweep bench clean
+.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -30,24 +41,23 @@ $(STAMP): environment.txt
 
 setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel
 
-test: test-unit test-notebooks ## Unit tests, then nbval over the stored notebook outputs
+test: test-unit test-notebooks test-probe ## Unit tests, nbval over the stored outputs, the round-off probe
 
 test-unit: $(STAMP) ## pytest over tests/
 	$(BIN)/python -m pytest
 
 test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output compared)
-ifeq ($(NOTEBOOKS),)
-	@echo "test-notebooks: notebooks/ holds no notebook yet; nothing to compare"
-else
-	$(BATCH) $(BIN)/python -m pytest --nbval --nbval-current-env -p no:cacheprovider \
-	  --nbval-sanitize-with tests/nbval_sanitize.cfg $(NOTEBOOKS)
-endif
+	$(TOOLS) nbval $(NOTEBOOKS)
+
+test-probe: $(STAMP) ## nbval again with the last bits of the arithmetic moved: no output may print round-off
+	$(TOOLS) nbval --probe $(NOTEBOOKS)
 
 notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb"; \
-	  $(BATCH) $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks -k $(KERNEL) --execution-timeout 900 --progress-bar || exit 1; \
-	  $(BIN)/python tests/notebook_tools.py normalize "$$nb" || exit 1; \
+	  $(BATCH) GLIDER_BUILD=$(CURDIR)/build/stored $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks \
+	    -k $(KERNEL) --execution-timeout 900 --progress-bar || exit 1; \
+	  $(TOOLS) normalize "$$nb" || exit 1; \
 	done
 
 lab: $(STAMP) ## Start JupyterLab on notebooks/
@@ -56,29 +66,14 @@ lab: $(STAMP) ## Start JupyterLab on notebooks/
 lint: $(STAMP) ## ruff over the helper, the tests and the notebooks
 	$(BIN)/ruff check glider_helpers.py tests $(NOTEBOOKS)
 
-report: $(STAMP) ## Execute every notebook into build/notebooks/, render build/report/index.html
-	rm -rf build/notebooks build/report build/ledger build/figures
-	mkdir -p build/notebooks
-	@for nb in $(NOTEBOOKS); do \
-	  name=$$(basename "$$nb" .ipynb); echo "== $$name"; \
-	  $(BATCH) $(BIN)/papermill "$$nb" "build/notebooks/$$name.ipynb" --cwd notebooks -k $(KERNEL) \
-	    --execution-timeout 900 --progress-bar \
-	    || { echo "make report: notebook $$name failed, in the cell shown above" >&2; exit 1; }; \
-	done
-	@# Offline reading: plain-text (unicode) maths before LaTeX, which needs MathJax from the web.
-	$(BIN)/jupyter nbconvert --to html --no-input --log-level WARN \
-	  --TagRemovePreprocessor.enabled=True --TagRemovePreprocessor.remove_cell_tags=explore \
-	  $(foreach mime,text/html text/markdown image/png text/plain text/latex,--NbConvertBase.display_data_priority=$(mime)) \
-	  --output-dir build/report build/notebooks/*.ipynb
-	$(BIN)/python tests/notebook_tools.py index
-	@echo "open build/report/index.html"
+report: $(STAMP) ## Execute every notebook and render build/report/index.html (GLIDER_BUILD moves build/)
+	$(TOOLS) report
 
 run: $(STAMP) ## One notebook with parameters: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"
-	@test -n "$(NB)" || { echo 'usage: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"' >&2; exit 2; }
-	$(BIN)/python tests/notebook_tools.py run $(NB) $(P)
+	$(TOOLS) run
 
 sweep: $(STAMP) ## Table 4.1's cases and a grid of starts; writes build/sweep/summary.csv
-	$(BIN)/python tests/notebook_tools.py sweep
+	$(TOOLS) sweep
 
 bench: $(STAMP) ## Accuracy per cost against the report's own loop; writes build/bench.json
 	$(BIN)/python tests/benchmark.py

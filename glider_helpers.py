@@ -78,6 +78,7 @@ __all__ = [
     "plot_phase",
     "plot_time_series",
     "plot_trajectory",
+    "printed",
     "reference",
     "rhs",
     "rk4_step",
@@ -94,6 +95,7 @@ __all__ = [
 #: stopped being finite.
 STATUSES = ("ok", "zero_speed", "diverged")
 METHODS = ("euler", "rk4")
+METHOD_NAMES = {"euler": "Euler", "rk4": "RK4", "dop853": "DOP853"}
 #: Right-hand-side evaluations per fixed step of each method.
 EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
 #: Largest memory [bytes] that one flight computation may need.
@@ -716,13 +718,15 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
                 f"steps dt = {dt:.6g} s, so round(t_end/dt) = {round(t_stop / dt)} steps were taken")
     if code == 1:
         return (
-            f"speed reaches zero at t = {t_stop:.6g} s: the next {method} step (dt = {dt:.6g} s) "
+            f"speed reaches zero at t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step "
+            f"(dt = {dt:.6g} s) "
             f"would take it to V = {V_bad:.3g} m/s <= 0, where the model is singular (dtheta/dt "
             "divides by V). The arrays end at the last valid step. Near zero speed the exact "
             "path turns over very fast: use a smaller dt, or gh.reference(), whose adaptive "
             "step follows the turn."
         )
-    return (f"diverged at t = {t_stop:.6g} s: the next {method} step (dt = {dt:.6g} s) gives a "
+    return (f"diverged at t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step "
+            f"(dt = {dt:.6g} s) gives a "
             "non-finite state. The arrays end at the last valid step; use a smaller dt.")
 
 
@@ -1619,10 +1623,11 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
 # 6. The reproduction ledger.
 #    Claims of the report against our numbers, with computed verdicts; saved as JSON.
 # ==========================================================================
-#: Where notebooks write what they make (figures, ledgers): ``build/`` beside
-#: this module, or the folder named by the environment variable GLIDER_BUILD
-#: (parameterised runs use it so that they do not overwrite the report's files).
-BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build")
+#: Where notebooks write what they make (figures, ledgers): the folder named by the
+#: environment variable GLIDER_BUILD (make sets it: build/report's own folder for
+#: make report, build/runs/... for runs), else build/lab/ beside this module, so that
+#: an interactive session never writes over the report's files.
+BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build" / "lab")
 
 VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
 
@@ -1878,6 +1883,33 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     import ipywidgets
 
     ipywidgets.interact(function, **controls)
+
+
+def printed(value: float, spec: str, below: float, unit: str = "") -> str:
+    """A number as a notebook prints it, or a bound when it is zero up to round-off.
+
+    Round-off differs between CPUs and stored outputs are compared as text, so a
+    quantity below ``below`` is printed as ``"< below unit"``, never as digits.
+
+    Parameters
+    ----------
+    value : float
+        The number [unit].
+    spec : str
+        Its format, e.g. ``"+.3g"``.
+    below : float
+        The size [unit] under which it is round-off, > 0.
+    unit : str, optional
+        Appended after a space.
+
+    Returns
+    -------
+    str
+    """
+    value = _check_real("value", value)
+    below = _check_range("below", below, unit, above=0.0)
+    text = f"< {below:g}" if abs(value) < below else format(value, spec)
+    return f"{text} {unit}".rstrip()
 
 
 def save_figure(fig: plt.Figure, name: str) -> None:

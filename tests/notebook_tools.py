@@ -1,15 +1,22 @@
-"""Maintenance and report tooling for the notebooks (run by the Makefile; pytest skips it).
+"""Notebook pipeline: executes, normalises, checks and renders the notebooks (run by the Makefile).
 
-Sub-commands::
+Sub-commands (pytest does not collect this file)::
 
-    normalize NB.ipynb ...          strip run-specific metadata, stable widget ids
-    run NB [-p NAME VALUE ...]      one parameterised run into build/runs/
-    sweep                           the parameter sweeps into build/sweep/
-    index                           build/report/index.html and build/ledger.csv
+    normalize NB.ipynb ...   strip run-specific metadata, merge streams, stable widget ids
+    nbval [--probe] NB ...   pytest --nbval over stored notebooks (--probe: the round-off probe)
+    run                      one parameterised run into build/runs/ (NB and P from the environment)
+    sweep                    the parameter sweeps into build/sweep/
+    report                   execute every notebook and render build/report/ and build/ledger.csv
 
 ``normalize`` removes what papermill and nbclient record about one particular run
-(timestamps, durations) and renames the random ids of widget models, so that
+(timestamps, durations), merges consecutive stream outputs (the kernel may split one
+print into several chunks) and renames the random ids of widget models, so that
 re-executing an unchanged notebook leaves ``git diff`` empty. Outputs are kept.
+
+The round-off probe re-executes the notebooks with g scaled by 1 + 2**-48 in the
+helper (GLIDER_ROUNDOFF_PROBE) and numpy's dispatched SIMD code paths switched off
+(NPY_DISABLE_CPU_FEATURES), and requires every stored output to come out the same:
+a printed number that moves is round-off, and would differ on another CPU.
 """
 
 from __future__ import annotations
@@ -21,9 +28,11 @@ import math
 import os
 import platform
 import re
+import shlex
+import shutil
+import subprocess
 import sys
 import time
-from importlib import metadata
 from pathlib import Path
 
 import nbformat
@@ -32,14 +41,16 @@ import glider_helpers as gh
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
-BUILD = ROOT / "build"
 KERNEL = "glider"
+EXPECTED_VERDICTS = ROOT / "tests" / "expected_verdicts.json"
+#: Where make writes: build/ beside the project, or the folder named by GLIDER_BUILD.
+BUILD = Path(os.environ.get("GLIDER_BUILD") or ROOT / "build")
 
 VOLATILE_CELL_KEYS = ("papermill", "execution", "ExecuteTime")
 
 
 def normalize(path: Path) -> None:
-    """Strip run-specific metadata from one notebook, in place.
+    """Strip run-specific metadata from one notebook and merge its streams, in place.
 
     Parameters
     ----------
@@ -51,8 +62,24 @@ def normalize(path: Path) -> None:
     for cell in nb.cells:
         for key in VOLATILE_CELL_KEYS:
             cell.metadata.pop(key, None)
+        if cell.cell_type == "code":
+            cell.outputs = merge_streams(cell.outputs)
     nb = _rename_widget_ids(nb)
     nbformat.write(nb, path)
+
+
+def merge_streams(outputs: list) -> list:
+    """Join consecutive stream outputs of the same name (stdout, stderr) into one."""
+    merged: list = []
+    for output in outputs:
+        previous = merged[-1] if merged else None
+        if (output.get("output_type") == "stream" and previous is not None
+                and previous.get("output_type") == "stream"
+                and previous.get("name") == output.get("name")):
+            previous["text"] = previous["text"] + output["text"]
+        else:
+            merged.append(output)
+    return merged
 
 
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
@@ -88,7 +115,8 @@ def _rename_widget_ids(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
             if view:
                 visit(view["model_id"])
     # Models no output shows (rare): after the others, by content.
-    rest = sorted(set(state) - set(order), key=lambda k: UUID.sub("", json.dumps(state[k], sort_keys=True)))
+    rest = sorted(set(state) - set(order),
+                  key=lambda k: UUID.sub("", json.dumps(state[k], sort_keys=True)))
     for model_id in rest:
         visit(model_id)
     new_id = {old: f"{k + 1:032x}" for k, old in enumerate(order)}
@@ -98,7 +126,50 @@ def _rename_widget_ids(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
 
 
 # --------------------------------------------------------------------------
-# Parameterised runs
+# nbval, and the round-off probe
+# --------------------------------------------------------------------------
+def simd_features_to_disable() -> str:
+    """numpy's dispatched SIMD targets that this CPU has (so that disabling them is allowed)."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    return " ".join(f for f in __cpu_dispatch__ if __cpu_features__.get(f))
+
+
+def probe_environment() -> dict[str, str]:
+    """The environment of the round-off probe: last bits of the arithmetic moved."""
+    return {"GLIDER_ROUNDOFF_PROBE": "1", "NPY_DISABLE_CPU_FEATURES": simd_features_to_disable()}
+
+
+def nbval(paths: list[str], probe: bool = False, extra: list[str] | None = None,
+          cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    """Run pytest --nbval over stored notebooks (strict: every output compared)."""
+    env = {**os.environ, "GLIDER_BATCH": "1", **(probe_environment() if probe else {})}
+    env["GLIDER_BUILD"] = str(BUILD / ("probe" if probe else "nbval"))
+    command = [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env",
+               "-p", "no:cacheprovider", "--nbval-sanitize-with",
+               str(ROOT / "tests" / "nbval_sanitize.cfg"), *(extra or []), *paths]
+    return subprocess.run(command, cwd=cwd, env=env, check=False)
+
+
+def command_nbval(words: list[str]) -> int:
+    """nbval over the notebooks, then their freshly written ledgers against the reviewed verdicts."""
+    probe = "--probe" in words
+    paths = [w for w in words if w != "--probe"]
+    if probe:
+        print(f"round-off probe: {shlex.join(f'{k}={v}' for k, v in probe_environment().items())}")
+    build = BUILD / ("probe" if probe else "nbval")
+    shutil.rmtree(build / "ledger", ignore_errors=True)
+    if nbval(paths, probe=probe).returncode:
+        return 1
+    changes = verdict_changes(ledger_verdicts(build / "ledger"), only=[Path(p).stem for p in paths])
+    for change in changes:
+        print(f"verdict moved: {change} (edit tests/expected_verdicts.json, with the reason in "
+              "the commit message)", file=sys.stderr)
+    return 1 if changes else 0
+
+
+# --------------------------------------------------------------------------
+# Executing notebooks: runs, sweeps
 # --------------------------------------------------------------------------
 def parse_value(text: str) -> object:
     """Read a -p value as papermill does: int, float, True/False/None, else a string."""
@@ -145,37 +216,63 @@ def run_name(notebook: str, parameters: dict[str, object]) -> str:
 
 def execute(notebook: Path, output: Path, parameters: dict[str, object], build: Path,
             progress: bool = True) -> None:
-    """Execute one notebook with papermill (cwd notebooks/), its files going to ``build``."""
+    """Execute one notebook with papermill (cwd notebooks/), its files going to ``build``.
+
+    The executed notebook is written as ``<name>.partial.ipynb`` and renamed when
+    the run finishes; a failed or interrupted run leaves ``<name>.FAILED.ipynb``.
+    """
     import papermill
 
     output.parent.mkdir(parents=True, exist_ok=True)
+    partial = output.with_suffix(".partial.ipynb")
+    failed = output.with_suffix(".FAILED.ipynb")
+    for stale in (output, partial, failed):
+        stale.unlink(missing_ok=True)
     os.environ["GLIDER_BUILD"] = str(build)
     os.environ["GLIDER_BATCH"] = "1"
-    papermill.execute_notebook(
-        str(notebook), str(output), parameters=parameters, cwd=str(NOTEBOOKS),
-        kernel_name=KERNEL, progress_bar=progress, execution_timeout=900,
-    )
+    try:
+        papermill.execute_notebook(
+            str(notebook), str(partial), parameters=parameters, cwd=str(NOTEBOOKS),
+            kernel_name=KERNEL, progress_bar=progress, execution_timeout=900,
+        )
+    except BaseException:
+        if partial.exists():
+            partial.rename(failed)
+        raise
+    normalize(partial)
+    partial.rename(output)
 
 
-def command_run(words: list[str]) -> int:
-    if not words:
-        raise SystemExit("usage: notebook_tools.py run NOTEBOOK [-p NAME VALUE ...]")
-    name = Path(words[0]).stem
+def command_run(_words: list[str]) -> int:
+    """``make run NB=... P="..."``: NB and P come through the environment, never a shell."""
+    name = Path(os.environ.get("NB", "")).stem
+    if not name:
+        raise SystemExit('usage: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"')
     notebook = NOTEBOOKS / f"{name}.ipynb"
-    if not notebook.exists():
-        raise SystemExit(f"no notebook {notebook.relative_to(ROOT)}")
-    parameters = parse_parameters(words[1:])
+    if not re.fullmatch(r"[A-Za-z0-9_]+", name) or not notebook.exists():
+        raise SystemExit(f"NB must name a notebook in notebooks/ "
+                         f"({', '.join(p.stem for p in sorted(NOTEBOOKS.glob('*.ipynb')))}); "
+                         f"got {os.environ.get('NB')!r}")
+    try:
+        words = shlex.split(os.environ.get("P", ""))
+    except ValueError as error:
+        raise SystemExit(f"P could not be read as parameters ({error})") from None
+    parameters = parse_parameters(words)
     check_parameters(notebook, parameters)
     label = run_name(name, parameters)
     folder = BUILD / "runs" / label
-    execute(notebook, folder / f"{label}.ipynb", parameters, folder)
-    print(f"wrote {(folder / f'{label}.ipynb').relative_to(ROOT)} and its ledger and figures")
+    try:
+        execute(notebook, folder / f"{label}.ipynb", parameters, folder)
+    except Exception as error:  # noqa: BLE001 -- said in one line; the failed notebook is kept
+        failed = folder / f"{label}.FAILED.ipynb"
+        print(f"make run: {name} failed ({type(error).__name__}); the executed notebook is "
+              f"{failed.relative_to(ROOT) if failed.is_relative_to(ROOT) else failed}",
+              file=sys.stderr)
+        return 1
+    print(f"wrote {(folder / f'{label}.ipynb')} and its ledger and figures")
     return 0
 
 
-# --------------------------------------------------------------------------
-# Sweeps
-# --------------------------------------------------------------------------
 TABLE_4_1_CASES = ((0.155, 5.746), (0.04, 1.48), (0.009, 0.1), (1.15, 1.74))
 SWEEP_V0 = (10.0, 20.0, 30.0, 40.0)  # m/s, the report's initial range
 SWEEP_THETA0 = tuple(round(k * math.pi / 8, 6) for k in range(-2, 3))  # rad, -pi/4 ... pi/4
@@ -222,8 +319,49 @@ def command_sweep(_words: list[str]) -> int:
         writer.writeheader()
         writer.writerows(rows)
     failed = sum(row["status"] != "ok" for row in rows)
-    print(f"wrote {summary.relative_to(ROOT)}: {len(rows)} runs, {failed} failed")
-    return 0
+    print(f"wrote {summary}: {len(rows)} runs, {failed} failed")
+    return 1 if failed else 0
+
+
+# --------------------------------------------------------------------------
+# Verdicts under review
+# --------------------------------------------------------------------------
+def stored_verdicts(notebook: Path) -> dict[str, str]:
+    """Claim id -> verdict, read from the reproduction table stored in a notebook's last cell."""
+    cells = [c for c in nbformat.read(notebook, as_version=4).cells if c.cell_type == "code"]
+    text = "".join(o.get("data", {}).get("text/plain", "") for o in cells[-1].outputs)
+    verdicts = {}
+    for line in text.splitlines()[1:]:
+        if line.startswith("    "):
+            continue  # a row's note
+        fields = line.split(" | ")
+        verdicts[fields[0]] = fields[7].split(" (")[0]
+    return verdicts
+
+
+def ledger_verdicts(ledgers: Path) -> dict[str, dict[str, str]]:
+    """Notebook -> claim id -> verdict, from the JSON ledgers a run wrote."""
+    return {path.stem: {row["id"]: row["verdict"] for row in
+                        json.loads(path.read_text(encoding="utf-8"))}
+            for path in sorted(ledgers.glob("*.json"))}
+
+
+def verdict_changes(found: dict[str, dict[str, str]], only: list[str] | None = None) -> list[str]:
+    """What differs from the reviewed verdicts in tests/expected_verdicts.json, line by line.
+
+    ``only`` restricts the comparison to those notebooks (a partial run).
+    """
+    expected = {name: rows for name, rows in
+                json.loads(EXPECTED_VERDICTS.read_text(encoding="utf-8")).items()
+                if not name.startswith("_") and (only is None or name in only)}
+    changes = []
+    for name in sorted(set(expected) | set(found)):
+        want, got = expected.get(name, {}), found.get(name, {})
+        for claim in sorted(set(want) | set(got)):
+            if want.get(claim) != got.get(claim):
+                changes.append(f"{name} {claim}: reviewed {want.get(claim, '(none)')!r}, "
+                               f"now {got.get(claim, '(none)')!r}")
+    return changes
 
 
 # --------------------------------------------------------------------------
@@ -301,8 +439,16 @@ def add_alt_text(page: Path, notebook: Path) -> None:
     page.write_text(str(soup), encoding="utf-8")
 
 
-def command_index(_words: list[str]) -> int:
-    ledgers = sorted((BUILD / "ledger").glob("*.json"))
+def pins() -> list[tuple[str, str]]:
+    """(package, version) as pinned in environment.txt."""
+    lines = (ROOT / "environment.txt").read_text(encoding="utf-8").splitlines()
+    return [tuple(line.split("==", 1)) for line in lines if "==" in line and
+            not line.startswith("#")]
+
+
+def write_index(build: Path) -> None:
+    """``build/report/index.html`` and ``build/ledger.csv`` from the ledgers under ``build``."""
+    ledgers = sorted((build / "ledger").glob("*.json"))
     chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
     all_rows = [(name, row) for name, rows in chapters for row in rows]
     counts = {v: sum(row["verdict"] == v for _, row in all_rows) for v in gh.VERDICTS}
@@ -331,24 +477,24 @@ def command_index(_words: list[str]) -> int:
             out.append(f'<tr class="{css}">' + "".join(f"<td>{html.escape(str(c))}</td>"
                                                        for c in cells) + "</tr>")
         out.append("</table>")
-    packages = sorted((d.metadata["Name"], d.version) for d in metadata.distributions())
+    packages = pins()
     out += ["<h2>Environment</h2>",
-            (f"<p>Python {html.escape(platform.python_version())}; packages (pinned in "
-             "<code>environment.txt</code>):</p>"), "<p>"]
+            (f"<p>Python {html.escape(platform.python_version())}; packages as pinned in "
+             "<code>environment.txt</code>:</p>"), "<p>"]
     out.append(", ".join(f"{html.escape(n)}&nbsp;{html.escape(v)}" for n, v in packages))
     out += ["</p>", "<h2>Rebuild</h2>",
             ("<p><code>make report</code> re-executes every notebook into "
              "<code>build/notebooks/</code> and writes this page; <code>make test</code> checks "
              "the stored notebook outputs; <code>make sweep</code> runs the parameter sweeps.</p>"),
             "</body></html>"]
-    report = BUILD / "report"
+    report = build / "report"
     report.mkdir(parents=True, exist_ok=True)
     for page in sorted(report.glob("[0-9]*.html")):
-        executed = BUILD / "notebooks" / f"{page.stem}.ipynb"
+        executed = build / "notebooks" / f"{page.stem}.ipynb"
         if executed.exists():
             add_alt_text(page, executed)
     (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
-    with (BUILD / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
+    with (build / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
         fields = ["notebook", "id", "section", "claim", "unit", "report", "reproduced",
                   "reference", "verdict", "difference", "tolerance", "note"]
         writer = csv.DictWriter(handle, fieldnames=fields)
@@ -356,11 +502,73 @@ def command_index(_words: list[str]) -> int:
         for name, row in all_rows:
             writer.writerow({"notebook": name, **{k: row.get(k) for k in fields[1:]}})
     print("ledger: " + ", ".join(f"{n} {v}" for v, n in counts.items()) +
-          f" ({len(all_rows)} claims); wrote build/report/index.html and build/ledger.csv")
+          f" ({len(all_rows)} claims)")
+
+
+
+REPORT_OUTPUTS = ("notebooks", "report", "ledger", "figures", "ledger.csv")
+
+
+def render(build: Path) -> None:
+    """HTML pages of the executed notebooks under ``build``, code hidden, explorers removed."""
+    priority = ("text/html", "text/markdown", "image/png", "text/plain", "text/latex")
+    command = [sys.executable, "-m", "jupyter", "nbconvert", "--to", "html", "--no-input",
+               "--log-level", "WARN", "--TagRemovePreprocessor.enabled=True",
+               "--TagRemovePreprocessor.remove_cell_tags=explore",
+               *(f"--NbConvertBase.display_data_priority={m}" for m in priority),
+               "--output-dir", str(build / "report"),
+               *sorted(str(p) for p in (build / "notebooks").glob("*.ipynb"))]
+    subprocess.run(command, check=True)
+
+
+def command_report(_words: list[str]) -> int:
+    """Execute every notebook, render the pages and the index, and check the verdicts.
+
+    Everything is made in ``<build>/.report-partial`` and moved into place only when
+    all of it succeeded; the previous report is removed first, so a failed or
+    interrupted run leaves nothing stale that looks finished.
+    """
+    build = BUILD
+    staging = build / ".report-partial"
+    for name in REPORT_OUTPUTS:
+        target = build / name
+        shutil.rmtree(target) if target.is_dir() else target.unlink(missing_ok=True)
+    shutil.rmtree(staging, ignore_errors=True)
+    notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
+    try:
+        for notebook in notebooks:
+            print(f"== {notebook.stem}", flush=True)
+            try:
+                execute(notebook, staging / "notebooks" / notebook.name, {}, staging)
+            except Exception:  # noqa: BLE001 -- said in one line; the failed notebook is kept
+                print(f"make report: notebook {notebook.stem} failed, in the cell shown above; "
+                      f"the executed notebook is {build / 'failed' / notebook.name}",
+                      file=sys.stderr)
+                (build / "failed").mkdir(parents=True, exist_ok=True)
+                shutil.move(staging / "notebooks" / f"{notebook.stem}.FAILED.ipynb",
+                            build / "failed" / notebook.name)
+                return 1
+        render(staging)
+        write_index(staging)
+        changes = verdict_changes(ledger_verdicts(staging / "ledger"))
+        if changes:
+            print("make report: verdicts differ from the reviewed tests/expected_verdicts.json "
+                  "(edit that file, with the reason in the commit message):\n  "
+                  + "\n  ".join(changes), file=sys.stderr)
+            return 1
+        for name in REPORT_OUTPUTS:
+            if (staging / name).exists():
+                shutil.move(staging / name, build / name)
+    except KeyboardInterrupt:
+        print("\nmake report: interrupted; no report was written", file=sys.stderr)
+        return 130
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    print(f"open {build / 'report' / 'index.html'}")
     return 0
 
-
-COMMANDS = {"run": command_run, "sweep": command_sweep, "index": command_index}
+COMMANDS = {"nbval": command_nbval, "run": command_run, "sweep": command_sweep,
+            "report": command_report}
 
 
 def main(argv: list[str]) -> int:

@@ -111,6 +111,55 @@ def test_nbval_fails_where_numbers_change(tmp_path):
     assert not any("explore" in tags(index[k]) for k in failed)
 
 
+def test_the_round_off_probe_fails_a_notebook_that_prints_round_off(tmp_path):
+    """Store the outputs of a small notebook, then nbval it plainly and under the probe."""
+    import nbclient
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(source) for source in (
+        "import math\nimport glider_helpers as gh",
+        ("glider = gh.Glider()\nV_eq, theta_eq = gh.equilibrium(glider)\n"
+        "print(f'V_eq = {V_eq:.6f} m/s')"),
+        ("glide = gh.simulate(glider, V_eq, theta_eq, 100.0, 0.5, 'rk4')\n"
+        "print(f'x - V_eq cos(theta_eq) t = {glide.x[-1] - 100 * V_eq * math.cos(theta_eq):.3e} m')"),
+    )])
+    path = tmp_path / "roundoff.ipynb"
+    nbclient.NotebookClient(nb, kernel_name="glider", resources={"metadata": {"path": str(ROOT)}},
+                            timeout=120).execute()
+    nbformat.write(nb, path)
+    flags = ["-q", "-rf", "-c", os.devnull]
+    plain = notebook_tools.nbval([str(path)], extra=flags, cwd=tmp_path)
+    probed = notebook_tools.nbval([str(path)], probe=True, extra=flags, cwd=tmp_path)
+    assert plain.returncode == 0
+    assert probed.returncode == 1
+
+
+REVIEWED = json.loads(notebook_tools.EXPECTED_VERDICTS.read_text(encoding="utf-8"))
+
+
+def test_every_notebook_has_reviewed_verdicts():
+    assert sorted(k for k in REVIEWED if not k.startswith("_")) == [p.stem for p in NOTEBOOKS]
+
+
+def test_stored_verdicts_are_the_reviewed_ones(notebook):
+    """A physics change whose outputs were regenerated shows here as moved verdicts."""
+    assert notebook_tools.stored_verdicts(notebook) == REVIEWED[notebook.stem]
+
+
+def test_a_moved_verdict_is_reported(tmp_path):
+    ledgers = tmp_path / "ledger"
+    ledgers.mkdir()
+    for name, rows in REVIEWED.items():
+        if not name.startswith("_"):
+            moved = {claim: "reproduced" if claim == "S9" else v for claim, v in rows.items()}
+            (ledgers / f"{name}.json").write_text(json.dumps(
+                [{"id": claim, "verdict": v} for claim, v in moved.items()]))
+    found = notebook_tools.ledger_verdicts(ledgers)
+    assert notebook_tools.verdict_changes(found) == [
+        "02_step_size S9: reviewed 'differs', now 'reproduced'"]
+    del found["05_refinement"]
+    assert len(notebook_tools.verdict_changes(found)) == 1 + len(REVIEWED["05_refinement"])
+
+
 # --- notebook_tools ---------------------------------------------------------------------------
 @pytest.mark.parametrize(("text", "value"), [("3", 3), ("0.155", 0.155), ("True", True),
                                              ("None", None), ("abc", "abc"), ("1e-3", 1e-3)])
@@ -154,6 +203,14 @@ def test_widget_ids_do_not_depend_on_the_order_models_arrive():
     assert json.dumps(first.metadata) == json.dumps(second.metadata)
     assert first.cells[0].outputs == second.cells[0].outputs
     assert first.cells[0].outputs[0].data[notebook_tools.WIDGET_VIEW]["model_id"] == f"{1:032x}"
+
+
+def test_normalize_merges_consecutive_streams():
+    chunks = [nbformat.v4.new_output("stream", name="stdout", text=t) for t in ("a\n", "b\n")]
+    picture = nbformat.v4.new_output("display_data", data={"text/plain": "x"})
+    late = nbformat.v4.new_output("stream", name="stdout", text="c\n")
+    merged = notebook_tools.merge_streams([*chunks, picture, late])
+    assert [o.get("text") for o in merged] == ["a\nb\n", None, "c\n"]
 
 
 def test_normalize_drops_run_metadata_and_is_idempotent(tmp_path):
