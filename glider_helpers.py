@@ -510,16 +510,16 @@ def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> C
 
 
 def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, every: int,
-           park: tuple[float, float] | None = None) -> tuple[np.ndarray, list[tuple], Any]:
+           batch: bool = False) -> tuple[np.ndarray, list[tuple], Any]:
     """Take up to ``n`` fixed steps of ``method`` from ``state``; the loop behind every flight.
 
     ``state`` holds four floats (one flight) or four arrays (a batch, whose
-    stopped members wait at ``park`` = (V_eq, theta_eq), a fixed point, while
-    the others fly on).  Every ``every``-th step is kept, and the last.
+    stopped members keep their last valid state while the others fly on).
+    Every ``every``-th step is kept, and the last.
     Returns the kept steps, the kept states and how the flight(s) stopped:
     ``(step, status code, V)`` for one flight, arrays of those for a batch.
     """
-    step, batch, inf = STEPS[method], park is not None, math.inf
+    step, inf = STEPS[method], math.inf
     rows = [state]
     keep = rows.append
     if batch:
@@ -535,7 +535,7 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
             stop = [i - 1, left.status, left.V]
             break
         if batch:
-            new = _sort_out(i, state, new, f.stages, alive, stop, final, park)
+            new = _sort_out(i, state, new, f.stages, alive, stop, final)
         elif not (0.0 < V < inf and theta - theta == 0.0):
             # x and y need no test: while V and theta are finite and t_end <= 1e9 s
             # (checked by _plan), V*V is finite, so V < 1.4e154 and x, y cannot overflow.
@@ -558,12 +558,12 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
 
 
 def _sort_out(i: int, state: tuple, new: tuple, stages: list, alive: np.ndarray, stop: list,
-              final: list, park: tuple[float, float]) -> tuple:
+              final: list) -> tuple:
     """A batch after step ``i``: stop the members whose stages or new state left the model.
 
     The first stage (in the order a single flight evaluates them) that is not
     finite makes a member ``diverged``, one at V <= 0 ``zero_speed``; stopped
-    members keep their last valid state in ``final`` and are parked at ``park``.
+    members keep their last valid state (also in ``final``).
     """
     code = np.zeros(alive.shape, dtype=np.int8)
     V_bad = np.zeros(alive.shape)
@@ -575,17 +575,16 @@ def _sort_out(i: int, state: tuple, new: tuple, stages: list, alive: np.ndarray,
     stages.clear()
     newly = code > 0
     if not newly.any():
-        return new if alive.all() else _parked(alive, new, state, park)
+        return new if alive.all() else _parked(alive, new, state)
     stop[0][newly], stop[1][newly], stop[2][newly] = i - 1, code[newly], V_bad[newly]
     for kept, now in zip(final, state, strict=True):
         kept[newly] = now[newly]
     alive &= ~newly
-    return _parked(alive, new, state, park)
+    return _parked(alive, new, state)
 
 
-def _parked(alive: np.ndarray, new: tuple, state: tuple, park: tuple[float, float]) -> tuple:
-    return (np.where(alive, new[0], park[0]), np.where(alive, new[1], park[1]),
-            np.where(alive, new[2], state[2]), np.where(alive, new[3], state[3]))
+def _parked(alive: np.ndarray, new: tuple, state: tuple) -> tuple:
+    return tuple(np.where(alive, u_new, u) for u_new, u in zip(new, state, strict=True))
 
 
 @dataclasses.dataclass
@@ -840,7 +839,7 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
     start = tuple(a.astype(float) for a in starts)
     with np.errstate(all="ignore"):
         steps, rows, (done, code, V_bad, final) = _drive(
-            method, _slope(glider, "batch"), start, dt, n, every, park=equilibrium(glider))
+            method, _slope(glider, "batch"), start, dt, n, every, batch=True)
     stored = steps
     data = np.array(rows).transpose(1, 0, 2)  # (quantity, sample, flight)
     mask = np.ma.nomask
