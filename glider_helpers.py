@@ -821,8 +821,11 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
         every = int(_check_range("sample_every", sample_every, "steps", at_least=1))
         if every != sample_every:
             raise ValueError(f"sample_every must be a whole number of steps; got {sample_every!r}")
-    # Kept: the states, then one array of them; working: about 40 arrays in an RK4 step.
-    _plan(t_end, dt, width, sample_bytes=(4 * width + 1) * 16, every=every, working=320 * width)
+    # Measured with tracemalloc: a kept state costs ~234 bytes for one flight (a tuple of
+    # floats, its list slot, its row of the arrays), ~74 per flight in a batch; an RK4
+    # step of a batch works with ~400 bytes per flight.
+    kept = 240 if not batch else 80 * width + 600
+    _plan(t_end, dt, width, sample_bytes=kept, every=every, working=400 * width)
     common = dict(glider=glider, t_end=t_end, dt=dt, method=method, sample_every=sample_every)
     evaluations = EVALUATIONS_PER_STEP[method]
     if not batch:
@@ -941,7 +944,9 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
         return Flight(np.zeros(1), *np.array(start)[:, None], status=status, final=np.array(start),
                       message=f"the solver asked for a state outside the model ({status}); the "
                               "arrays hold the start only", **common)
-    t, states = sol.t, sol.y
+    t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y, dtype=float).reshape(4, -1)
+    if sol.status == -1 and t.size == 0:  # failed before the first sample of t_eval
+        t, states = np.zeros(1), np.array(start)[:, None]
     if sol.status == 1:
         status = "zero_speed"
         t_zero = float(sol.t_events[0][0])
@@ -954,7 +959,7 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
         status, message = "ok", _stop_message(0, "dop853", t_final, dt or t_end, 0.0, t_end)
     else:
         status, message = "diverged", f"solve_ivp failed: {sol.message}"
-    return Flight(t, *states, status=status, message=message, steps=int(sol.t.size - 1),
+    return Flight(t, *states, status=status, message=message, steps=len(sol.t) - 1,
                   rhs_evaluations=int(sol.nfev), dense=sol.sol, final=states[:, -1].copy(),
                   **common)
 

@@ -267,3 +267,11 @@ def test_any_input_gives_a_value_error_or_a_finite_result(name, data):
         assert re.match(r"^[A-Za-z_][\w\[\], /=.+-]* ", str(error)), str(error)
     else:
         assert finite(result), result
+
+
+@pytest.mark.parametrize("dt", [None, 1.0])
+def test_a_reference_that_fails_at_once_says_so_with_finite_arrays(dt):
+    # From 1e-300 m/s dtheta/dt is about -1e300 rad/s: DOP853 cannot take a first step.
+    flight = gh.reference(G, 1e-300, 0.0, 1.0, rtol=1e-8, atol=1e-8, dt=dt)
+    assert flight.status == "diverged"
+    assert finite(flight)
