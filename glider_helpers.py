@@ -53,41 +53,12 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
-    "BUILD",
-    "MODEL",
-    "RHO_SEA_LEVEL",
-    "DragPolar",
-    "Flight",
-    "Glider",
-    "Ledger",
-    "Sailplane",
-    "damping_ratio",
-    "eigenvalues",
-    "equilibrium",
-    "euler_step",
-    "explore",
-    "frozen_equation",
-    "halve_until",
-    "jacobian",
-    "lumped",
-    "max_errors",
-    "observed_order",
-    "oscillation_period",
-    "phugoid_period",
-    "plot_direction_field",
-    "plot_phase",
-    "plot_time_series",
-    "plot_trajectory",
-    "printed",
-    "reference",
-    "rhs",
-    "rk4_step",
-    "save_figure",
-    "simulate",
-    "touchdown",
-    "use_style",
-    "velocity_peaks",
-    "wrap_angle",
+    "BUILD", "MODEL", "RHO_SEA_LEVEL", "DragPolar", "Flight", "Glider", "Ledger", "Sailplane",
+    "damping_ratio", "eigenvalues", "equilibrium", "euler_step", "explore", "frozen_equation",
+    "halve_until", "jacobian", "lumped", "max_errors", "observed_order", "oscillation_period",
+    "phugoid_period", "plot_direction_field", "plot_phase", "plot_time_series",
+    "plot_trajectory", "printed", "reference", "rhs", "rk4_step", "save_figure", "simulate",
+    "touchdown", "use_style", "velocity_peaks", "wrap_angle",
 ]
 
 #: Status of a flight: it reached its end, the next step (or an RK4 stage)
@@ -122,24 +93,12 @@ _G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in 
 class SymbolicModel:
     """The report's equations 2.1-2.4 and what sympy derives from them.
 
-    Attributes
-    ----------
-    V, theta, x, y : sympy.Symbol
-        State: speed [m/s], flight-path angle [rad], horizontal position [m],
-        height [m].
-    m, g, C_D, C_L : sympy.Symbol
-        Parameters: mass [kg], gravity [m/s**2], lumped drag and lift
-        coefficients [kg/m].
-    rhs : sympy.Matrix
-        ``(dV/dt, dtheta/dt, dx/dt, dy/dt)`` as functions of the state.
-    V_squared_on_theta_nullcline : sympy.Expr
-        ``V**2`` solved from ``dtheta/dt = 0`` [m**2/s**2].
-    theta_eq, V_eq : sympy.Expr
-        The equilibrium (steady glide) solved from ``dV/dt = dtheta/dt = 0``.
-    jacobian : sympy.Matrix
-        2x2 Jacobian of ``(dV/dt, dtheta/dt)`` with respect to ``(V, theta)``.
-    jacobian_eq : sympy.Matrix
-        The Jacobian at the equilibrium, in the parameters only.
+    Attributes: the state symbols ``V`` [m/s], ``theta`` [rad], ``x``, ``y`` [m];
+    the parameters ``m`` [kg], ``g`` [m/s**2], ``C_D``, ``C_L`` [kg/m]; ``rhs``,
+    the matrix (dV/dt, dtheta/dt, dx/dt, dy/dt); ``V_squared_on_theta_nullcline``,
+    V**2 solved from dtheta/dt = 0; ``theta_eq`` and ``V_eq``, the steady glide;
+    ``jacobian``, d(dV/dt, dtheta/dt)/d(V, theta); ``jacobian_eq``, it at the
+    steady glide, in the parameters only.
     """
 
     V: sp.Symbol
@@ -363,19 +322,12 @@ class Glider:
     Parameters
     ----------
     m : float
-        Mass [kg], in [1e-12, 1e12].  The report's Cirrus weighs 390 kg.
+        Mass [kg], in [1e-12, 1e12]; the report's Cirrus weighs 390 kg.
     g : float
         Gravitational acceleration [m/s**2], in [1e-12, 1e12].
-    CD : float
-        Lumped drag coefficient [kg/m], in [0, 1e12] (drag force = CD * V**2 [N]).
-    CL : float
-        Lumped lift coefficient [kg/m], in [1e-12, 1e12] (lift force = CL * V**2 [N]).
-
-    Raises
-    ------
-    ValueError
-        If any value is not a finite real number in its range (within which no
-        derived quantity overflows); the message names the parameter and the range.
+    CD, CL : float
+        Lumped drag and lift coefficients [kg/m] (force = C V**2), CD in [0, 1e12],
+        CL in [1e-12, 1e12]: within these ranges nothing the model derives overflows.
     """
 
     m: float = 390.0
@@ -408,24 +360,12 @@ class Glider:
 
 
 def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
-    """One explicit Euler step, as the report's Appendix C takes it.
+    """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
 
-    Every variable moves by ``dt`` times its slope at the old state:
-    ``X_new = X + dt * f(X)``.
-
-    Parameters
-    ----------
-    f : callable
-        ``f(V, theta, x, y)`` returns the four slopes (floats or arrays).
-    state : tuple
-        ``(V [m/s], theta [rad], x [m], y [m])``, floats or arrays of one shape.
-    dt : float
-        Step [s].
-
-    Returns
-    -------
-    tuple
-        The state ``dt`` later.
+    Every variable moves by ``dt`` [s] times its slope at the old state.  ``f``
+    returns the four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``,
+    floats or arrays; the result is the state ``dt`` later.  No checks: the
+    driver (:func:`simulate`) checks every state it accepts.
     """
     V, theta, x, y = state
     dV, dtheta, dx, dy = f(V, theta, x, y)
@@ -433,12 +373,11 @@ def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
 
 
 def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
-    """One classical fourth-order Runge-Kutta step.
+    """One classical fourth-order Runge-Kutta step (arguments as :func:`euler_step`).
 
-    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at
-    the midpoint reached with k2, k4 at the end reached with k3; the step
-    moves by dt times their weighted mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
-    Arguments and result as :func:`euler_step`.
+    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at the
+    midpoint reached with k2, k4 at the end reached with k3; the step moves by dt
+    times their weighted mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
     """
     V, theta, x, y = state
     h = dt / 2
@@ -501,10 +440,7 @@ def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> C
     def f(V: float, theta: float, x: float, y: float) -> Any:
         if not (lowest < V < math.inf and V != 0.0 and theta - theta == 0.0):
             raise _LeftModel(V - V == 0.0 and theta - theta == 0.0, V)
-        try:
-            return rhs_numbers(V, theta, x, y)
-        except OverflowError:  # V**2 beyond the largest float
-            raise _LeftModel(False, V) from None
+        return rhs_numbers(V, theta, x, y)
 
     return f
 
@@ -589,41 +525,18 @@ def _parked(alive: np.ndarray, new: tuple, state: tuple) -> tuple:
 
 @dataclasses.dataclass
 class Flight:
-    """One flight, or a batch of flights advanced together.
+    """One flight, or a batch of flights advanced together (as :func:`simulate` and
+    :func:`reference` return them).
 
-    Attributes
-    ----------
-    t : numpy.ndarray
-        Sample times [s], shape ``(n_samples,)``.
-    V, theta, x, y : numpy.ndarray
-        Speed [m/s], flight-path angle [rad, never wrapped], horizontal
-        position [m], height [m].  Shape ``(n_samples,)`` for one flight; for a
-        batch ``(n_samples, batch)`` masked arrays, masked after a flight
-        stopped (the data underneath holds its last valid state).
-    status : str or numpy.ndarray of str
-        One of :data:`STATUSES` (one per flight in a batch).
-    message : str or list of str
-        What happened, in words, with a hint when the flight stopped early.
-    glider : Glider
-        The parameters it ran with.
-    V0, theta0, x0, y0 : float or numpy.ndarray
-        Initial state [m/s, rad, m, m].
-    t_end : float
-        Requested end time [s].
-    dt : float or None
-        Fixed step [s]; None for the adaptive reference.
-    method : str
-        ``"euler"``, ``"rk4"`` or ``"dop853"`` (the reference).
-    sample_every : int or None
-        Every how many steps a sample was stored (None: start and end only).
-    steps : int or numpy.ndarray
-        Steps taken (per flight in a batch).
-    rhs_evaluations : int
-        Right-hand-side evaluations the flight cost (per flight).
-    dense : callable or None
-        For the reference: ``dense(t)`` returns the state at any t [s] in the flight.
-    final : numpy.ndarray
-        Last valid state ``(V, theta, x, y)``, shape (4,) or (4, batch).
+    Attributes: ``t`` [s], sample times; ``V`` [m/s], ``theta`` [rad, never
+    wrapped], ``x``, ``y`` [m], shape (samples,) or, for a batch, (samples,
+    flights) masked after a flight stopped (the data underneath holds its last
+    valid state); ``status``, one of :data:`STATUSES` (per flight), and
+    ``message``, what happened in words; ``glider``; ``V0``, ``theta0``, ``x0``,
+    ``y0``, the start; ``t_end`` [s], as asked; ``dt`` [s] (None for the
+    reference); ``method``; ``sample_every``; ``steps`` taken; ``rhs_evaluations``
+    per flight; ``dense(t)``, the reference's state at any time; ``final``, the
+    last valid state (4,) or (4, flights).
     """
 
     t: np.ndarray
@@ -672,18 +585,7 @@ class Flight:
         return bool(np.all(np.asarray(self.status) == "ok"))
 
     def member(self, index: int) -> Flight:
-        """Flight ``index`` of a batch, exactly as a separate run would have returned it.
-
-        Parameters
-        ----------
-        index : int
-            Position in the batch.
-
-        Returns
-        -------
-        Flight
-            Plain 1-D arrays ending at that flight's last valid state.
-        """
+        """Flight ``index`` of a batch, bit for bit as a separate run returns it."""
         if not self.is_batch:
             raise ValueError("member() needs a batch flight (V0 and theta0 given as arrays)")
         width = np.shape(self.V)[1]
@@ -759,47 +661,35 @@ def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, every: int
 def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
              method: str = "euler", x0: Any = 0.0, y0: Any = 0.0, *,
              sample_every: int | None = 1) -> Flight:
-    """Fly the glider with a fixed-step integrator (:func:`euler_step` or :func:`rk4_step`).
+    """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
 
-    ``method="euler"`` is explicit Euler exactly as in the report's Appendix C
-    (all four derivatives from the old state, then ``X + dt*dXdt``, with
-    ``n = round(t_end/dt)`` steps); ``method="rk4"`` is classical fourth-order
-    Runge-Kutta.  A flight whose next step (or an RK4 stage) would take V to
-    <= 0 stops at the last valid step with status ``"zero_speed"``; a
-    non-finite state stops it with ``"diverged"``.  Nothing is wrapped: a loop
-    takes theta past pi.  A batch flies the same steps on arrays, and each
-    member comes out bit for bit as it would alone.
+    Euler is the report's Appendix C: every slope from the old state, then
+    ``X + dt*dXdt``, for ``n = round(t_end/dt)`` steps.  A flight whose next step
+    (or an RK4 stage) would take V to <= 0 stops at its last valid step with
+    status ``"zero_speed"``; a non-finite state stops it with ``"diverged"``.
+    Theta is never wrapped.  Arrays of starts fly a batch: the same steps on
+    arrays, each member bit for bit as it would fly alone.
 
     Parameters
     ----------
     glider : Glider
-        Parameters.
     V0 : float or array_like
-        Initial speed [m/s], > 0.  A 1-D array flies a batch.
-    theta0 : float or array_like
-        Initial flight-path angle [rad]; broadcast against ``V0``.
+        Initial speed [m/s], > 0; a 1-D array flies a batch.
+    theta0, x0, y0 : float or array_like
+        Initial flight-path angle [rad] and position [m], broadcast against V0.
     t_end : float
-        End time [s], > 0.
+        End time [s], in (0, 1e9].
     dt : float
         Step [s], in (0, t_end].
     method : {"euler", "rk4"}
-        Integrator.
-    x0, y0 : float or array_like
-        Initial position [m].
     sample_every : int or None, optional
-        Store every k-th step (and the last); None stores only the initial and
-        final states.  Use it to keep big batches within memory.
+        Keep every k-th step (and the last); None keeps the start and the end.
 
     Returns
     -------
     Flight
-        Times [s] ``t = i*dt`` and the state at the stored steps.
-
-    Raises
-    ------
-    ValueError
-        For a bad parameter (named, with its accepted range), or work or memory
-        beyond :data:`MAX_FLIGHT_STEPS` or :data:`MAX_MEMORY_BYTES`.
+        Samples at ``t = i*dt``.  At most :data:`MAX_FLIGHT_STEPS` flight-steps and
+        :data:`MAX_MEMORY_BYTES` of memory: beyond them a ValueError says what to change.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     method = _check_choice("method", method, METHODS)
@@ -892,36 +782,14 @@ def _solve(slope: Callable[..., Any], start: list[float], t_final: float,
 def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
               y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
               dt: float | None = None) -> Flight:
-    """The converged flight: scipy's DOP853 at tight tolerance, with dense output.
+    """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
 
-    This is the independent solution every reproduced number is compared
-    against.  It stops with status ``"zero_speed"`` (a terminal solve_ivp
-    event) only if the speed really reaches zero.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-    V0 : float
-        Initial speed [m/s], > 0.
-    theta0 : float
-        Initial flight-path angle [rad].
-    t_end : float
-        End time [s], > 0.
-    x0, y0 : float, optional
-        Initial position [m].
-    rtol, atol : float, optional
-        solve_ivp's relative and absolute tolerances, in [1e-14, 1e-2].
-    dt : float, optional
-        Sample the result at ``t = k*dt`` for ``k = 0 ... round(t_end/dt)``
-        (the grid of :func:`simulate` with that step) instead of at the
-        solver's own steps.
-
-    Returns
-    -------
-    Flight
-        With ``method="dop853"``, ``dt=None`` and ``dense(t)`` giving the state
-        ``(V, theta, x, y)`` at any time in the flight.
+    The independent solution every reproduced number is compared against.  It
+    stops with status ``"zero_speed"`` (a terminal event) only if the speed really
+    reaches zero.  Arguments as :func:`simulate` (one flight); ``rtol`` and
+    ``atol`` in [1e-14, 1e-2]; ``dt`` [s] samples the result on simulate's grid
+    ``t = k*dt``, k = 0 ... round(t_end/dt), instead of the solver's own steps.
+    Returns a :class:`Flight` with ``method="dop853"`` and ``dense(t)``.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     start = [_check_range("V0", V0, "m/s", above=0.0),
@@ -965,19 +833,7 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
 
 
 class FrozenSolution(NamedTuple):
-    """Solution of one equation with the other variable frozen.
-
-    Attributes
-    ----------
-    t : numpy.ndarray
-        Times [s].
-    values : numpy.ndarray
-        The evolving variable [m/s or rad].
-    status : str
-        One of :data:`STATUSES`; the arrays end at the last valid step.
-    message : str
-        What happened, in words.
-    """
+    """The evolving variable [m/s or rad] at times ``t`` [s], a status and a message."""
 
     t: np.ndarray
     values: np.ndarray
@@ -987,35 +843,14 @@ class FrozenSolution(NamedTuple):
 
 def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float,
                     t_end: float, dt: float | None = None) -> FrozenSolution:
-    """Solve one of equations 2.1/2.2 alone, the other variable held fixed.
+    """Solve equation 2.1 or 2.2 alone, the other variable held fixed (the report's §3.1).
 
-    This is the report's step-size experiment (Section 3.1, Appendices A and
-    B): ``variable="theta"`` integrates equation 2.2 at constant V,
-    ``variable="V"`` equation 2.1 at constant theta.  The frozen slope is
-    :data:`MODEL`'s right-hand side with the other rows set to zero, flown by
-    the same driver (:func:`euler_step`) or the same DOP853 reference.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-    variable : {"V", "theta"}
-        The variable that evolves.
-    initial : float
-        Its initial value [m/s or rad].
-    frozen : float
-        The value of the other variable [rad or m/s].
-    t_end : float
-        End time [s], > 0.
-    dt : float, optional
-        Explicit Euler with this step [s] (the report's update, with
-        ``round(t_end/dt)`` steps); None for the converged DOP853 solution
-        sampled every second.
-
-    Returns
-    -------
-    FrozenSolution
-        ``(t [s], values, status, message)``.
+    ``variable="theta"`` integrates 2.2 at constant V, ``"V"`` integrates 2.1 at
+    constant theta: MODEL's right-hand side with the other rows zero, flown by the
+    same driver (:func:`euler_step` with step ``dt`` [s], ``round(t_end/dt)``
+    steps) or, for ``dt=None``, by DOP853 sampled every second.  ``initial`` and
+    ``frozen`` are the values [m/s or rad] of the evolving and the held variable;
+    ``t_end`` [s].  Returns a :class:`FrozenSolution`.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     variable = _check_choice("variable", variable, ("V", "theta"))
@@ -1047,21 +882,8 @@ def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float
 #    and errors of flights from section 3.
 # ==========================================================================
 def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
-    """Evaluate the right-hand side of equations 2.1-2.4.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-    V : float or array_like
-        Speed [m/s], > 0.
-    theta : float or array_like
-        Flight-path angle [rad]; broadcast against ``V``.
-
-    Returns
-    -------
-    tuple
-        ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt [m/s], dy/dt [m/s])``.
+    """The slopes of equations 2.1-2.4 at speed ``V`` [m/s, > 0] and angle ``theta`` [rad]
+    (numbers or arrays): ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt, dy/dt [m/s])``.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     V = _check_values("V", V, "m/s", positive=True)
@@ -1076,19 +898,8 @@ def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
 
 
 def equilibrium(glider: Glider) -> tuple[float, float]:
-    """The steady glide: equations 4.1 and 4.2 as derived by sympy.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    V_eq : float
-        Equilibrium speed [m/s], ``sqrt(m g) / (CD**2 + CL**2)**(1/4)``.
-    theta_eq : float
-        Equilibrium flight-path angle [rad], ``-atan(CD/CL)``.
+    """The steady glide, equations 4.1-4.2 as sympy derives them:
+    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     V_eq, theta_eq = _lambdified("equilibrium")(*glider.values)
@@ -1096,20 +907,8 @@ def equilibrium(glider: Glider) -> tuple[float, float]:
 
 
 def jacobian(glider: Glider, V: float | None = None, theta: float | None = None) -> np.ndarray:
-    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta), by default at the equilibrium.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-    V, theta : float, optional
-        The state [m/s (> 0), rad] to evaluate it at; the equilibrium when omitted.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``[[dV'/dV [1/s], dV'/dtheta [m/s**2/rad]],
-        [dtheta'/dV [rad/m], dtheta'/dtheta [1/s]]]``.
+    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
+    (the steady glide when omitted): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
     """
     V_eq, theta_eq = equilibrium(glider)
     V = V_eq if V is None else _check_range("V", V, "m/s", above=0.0)
@@ -1124,40 +923,16 @@ def jacobian(glider: Glider, V: float | None = None, theta: float | None = None)
 
 
 def eigenvalues(glider: Glider) -> np.ndarray:
-    """Eigenvalues of :func:`jacobian` at the equilibrium [1/s], positive imaginary part first.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    numpy.ndarray
-        Two complex numbers.  For the report's gliders they are a complex pair
-        (a stable spiral); a real pair comes back sorted by decreasing value.
+    """Eigenvalues [1/s] of the Jacobian at the steady glide, positive imaginary part first
+    (a complex pair, a stable spiral, for the report's gliders).
     """
     lam = np.linalg.eigvals(jacobian(glider)).astype(complex)
     return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
 
 
 def phugoid_period(glider: Glider) -> float:
-    """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid).
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    float
-        The period [s].
-
-    Raises
-    ------
-    ValueError
-        When the eigenvalues are real: the linearised motion does not oscillate.
+    """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid); a
+    ValueError when the eigenvalues are real and nothing oscillates.
     """
     omega = eigenvalues(glider)[0].imag
     if not (omega > 0 and math.isfinite(2 * math.pi / omega)):
@@ -1167,18 +942,7 @@ def phugoid_period(glider: Glider) -> float:
 
 
 def damping_ratio(glider: Glider) -> float:
-    """Damping ratio -Re(lambda)/|lambda| [-] of the linearised oscillation.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-
-    Returns
-    -------
-    float
-        Between 0 (undamped) and 1 (critically damped) for a complex pair.
-    """
+    """Damping ratio -Re(lambda) / abs(lambda) [-] of the linearised oscillation."""
     lam = eigenvalues(glider)[0]
     return float(-lam.real / abs(lam))
 
@@ -1198,25 +962,13 @@ class Peaks(NamedTuple):
 
 
 def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
-    """Local maxima of V(t), on the step grid or refined below the step.
+    """Local maxima of V(t) of a single flight, on the step grid or refined below the step.
 
-    A sample is a peak when it is larger than the one before and not smaller
-    than the one after (a flat top counts once).  Refinement: for a
-    fixed-step flight, the vertex of the parabola through the peak sample and
-    its two neighbours; for the reference, the root of dV/dt of its dense
-    output between the neighbours.
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight.
-    refine : bool, optional
-        False returns the grid samples themselves (what the report printed).
-
-    Returns
-    -------
-    Peaks
-        ``(t [s], V [m/s])`` of every interior maximum, in time order.
+    A sample is a peak when it is larger than the one before and not smaller than
+    the one after (a flat top counts once).  ``refine=False`` returns the samples
+    (what the report printed); else the vertex of the parabola through the peak
+    and its neighbours, or for the reference the root of dV/dt on its dense output.
+    Returns :class:`Peaks` (t [s], V [m/s]) in time order.
     """
     flight = _check_single("flight", flight)
     _check_type("refine", refine, bool, "True or False")
@@ -1244,20 +996,7 @@ def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
 
 
 def oscillation_period(flight: Flight, refine: bool = True) -> float:
-    """Mean time between successive speed peaks [s].
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight with at least two speed peaks.
-    refine : bool, optional
-        Use refined peak times (True) or grid samples (False).
-
-    Returns
-    -------
-    float
-        ``(t_last_peak - t_first_peak) / (number of peaks - 1)`` [s].
-    """
+    """Mean time between successive speed peaks of a single flight [s] (at least two peaks)."""
     peaks = velocity_peaks(flight, refine=refine)
     if peaks.t.size < 2:
         raise ValueError(
@@ -1267,26 +1006,10 @@ def oscillation_period(flight: Flight, refine: bool = True) -> float:
 
 
 def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
-    """Observed order of convergence from three nested step sizes.
+    """Observed order of convergence of one quantity computed with steps h, h/ratio, h/ratio**2.
 
-    Parameters
-    ----------
-    coarse, medium, fine : float
-        One quantity (in one unit) computed with steps ``h``, ``h/ratio`` and
-        ``h/ratio**2``.
-    ratio : float, optional
-        Refinement ratio between the steps, > 1.
-
-    Returns
-    -------
-    float
-        ``log(|coarse - medium| / |medium - fine|) / log(ratio)``.
-
-    Raises
-    ------
-    ValueError
-        When two of the values are equal: the differences have reached
-        round-off and no order can be read from them.
+    ``log(|coarse - medium| / |medium - fine|) / log(ratio)``; a ValueError when
+    two values are equal, i.e. the differences have reached round-off.
     """
     coarse, medium, fine = (_check_real(name, value) for name, value in
                             (("coarse", coarse), ("medium", medium), ("fine", fine)))
@@ -1299,45 +1022,17 @@ def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0
 
 
 def wrap_angle(theta: Any) -> Any:
-    """Wrap angles into (-pi, pi] [rad], for plots.
-
-    Parameters
-    ----------
-    theta : float or array_like
-        Angle [rad], finite.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        The same angle in (-pi, pi].
-    """
+    """Angles ``theta`` [rad] wrapped into (-pi, pi], for plots."""
     theta = _check_values("theta", theta, "rad")
     return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
 
 
 def halve_until(error: Callable[[float], float], target: float, dt: float,
                 smallest: float = 2.0**-14) -> tuple[float, float]:
-    """Halve a step until an error measure meets a target.
+    """The largest step of dt, dt/2, ... [s] whose ``error(step)`` is at most ``target``.
 
-    Parameters
-    ----------
-    error : callable
-        ``error(dt)`` returns the error [any unit, >= 0; inf for "fails"]
-        obtained with step ``dt`` [s].
-    target : float
-        The error to meet [same unit], >= 0.
-    dt : float
-        First step to try [s], > 0.
-    smallest : float, optional
-        Give up below this step [s], in (0, dt].
-
-    Returns
-    -------
-    dt : float
-        The largest step of the sequence ``dt, dt/2, ...`` whose error is at
-        most ``target`` [s].
-    error : float
-        Its error.
+    ``error`` returns a number >= 0 (inf for "fails"); returns ``(step, its error)``,
+    or a ValueError when no step down to ``smallest`` [s] meets the target.
     """
     if not callable(error):
         raise ValueError(f"error must be a function of the step; got {_describe(error)}")
@@ -1356,21 +1051,10 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
 
 
 def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
-    """Largest deviation of a fixed-step flight from the reference, per variable.
+    """Largest deviation of a single fixed-step flight from ``ref`` over its samples.
 
-    Parameters
-    ----------
-    flight : Flight
-        A single flight.
-    ref : Flight
-        The converged flight (from :func:`reference`) of the same glider and
-        start, over at least the same time span.
-
-    Returns
-    -------
-    dict
-        ``{"V": [m/s], "theta": [rad], "x": [m], "y": [m]}``: the maximum
-        absolute difference over the flight's samples.
+    ``ref`` is the :func:`reference` of the same glider and start, over at least
+    the same span.  Returns ``{"V": m/s, "theta": rad, "x": m, "y": m}``.
     """
     flight, ref = _check_single("flight", flight), _check_single("ref", ref)
     if ref.dense is None:
@@ -1397,24 +1081,8 @@ RHO_SEA_LEVEL = 1.225
 
 
 def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0) -> Any:
-    """A dimensionless lift or drag coefficient as the report's lumped one [kg/m].
-
-    The report writes a force as ``C V**2``; aerodynamics as ``1/2 rho S c V**2``,
-    so ``C = 1/2 rho S c``.
-
-    Parameters
-    ----------
-    coefficient : float or array_like
-        Dimensionless coefficient c [-], finite.
-    rho : float, optional
-        Air density [kg/m**3], in (0, 1e3].
-    wing_area : float, optional
-        Wing area S [m**2], in (0, 1e6] (Table 2.1: 10 m**2).
-
-    Returns
-    -------
-    float or numpy.ndarray
-        ``1/2 rho S c`` [kg/m].
+    """A dimensionless lift or drag coefficient c [-] as the report's lumped one,
+    ``1/2 rho S c`` [kg/m], for air density ``rho`` [kg/m**3] and wing area S [m**2].
     """
     coefficient = _check_values("coefficient", coefficient, "(dimensionless)")
     rho = _check_range("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
@@ -1426,14 +1094,8 @@ def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0
 class DragPolar:
     """Parabolic drag polar ``c_D = c_D0 + c_L**2 / (pi e AR)`` (dimensionless).
 
-    Parameters
-    ----------
-    CD0 : float
-        Zero-lift drag coefficient [-], in (0, 10].
-    e : float
-        Oswald efficiency factor [-], in (0, 1].
-    AR : float
-        Aspect ratio [-], in (0, 1e3] (Table 2.1: 22.5).
+    Parameters: ``CD0`` [-] in (0, 10], the zero-lift drag; ``e`` [-] in (0, 1], the
+    Oswald factor; ``AR`` [-] in (0, 1e3], the aspect ratio (Table 2.1: 22.5).
     """
 
     CD0: float
@@ -1447,10 +1109,7 @@ class DragPolar:
 
     @classmethod
     def with_best_glide(cls, best_glide: float, e: float, AR: float) -> DragPolar:
-        """The polar whose maximum lift-to-drag ratio is ``best_glide`` [-], in [1, 1e3].
-
-        Returns a polar with ``c_D0 = pi e AR / (4 best_glide**2)``.
-        """
+        """The polar with maximum L/D ``best_glide`` [-]: ``c_D0 = pi e AR / (4 best_glide**2)``."""
         best_glide = _check_range("best_glide", best_glide, "", at_least=1.0, at_most=1e3)
         return cls(math.pi * _check_range("e", e, "", above=0.0, at_most=1.0)
                    * _check_range("AR", AR, "", above=0.0, at_most=1e3) / (4 * best_glide**2),
@@ -1496,24 +1155,11 @@ class SpeedPolar(NamedTuple):
 
 @dataclasses.dataclass(frozen=True)
 class Sailplane:
-    """A glider described physically: drag polar, mass, gravity, air, wing area.
+    """A glider described physically: drag polar, mass [kg], gravity [m/s**2], air
+    density ``rho`` [kg/m**3] and wing area [m**2].
 
-    Holding a trim (a fixed c_L, i.e. a fixed angle of attack) turns it into
-    the report's model with lumped coefficients ``C = 1/2 rho S c``
-    (:meth:`glider`), constant during the flight.
-
-    Parameters
-    ----------
-    polar : DragPolar
-        Dimensionless drag polar.
-    m : float
-        Mass [kg], as :class:`Glider`.
-    g : float
-        Gravitational acceleration [m/s**2], as :class:`Glider`.
-    rho : float
-        Air density [kg/m**3], in (0, 1e3].
-    wing_area : float
-        Wing area S [m**2], in (0, 1e6] (Table 2.1: 10 m**2).
+    Holding a trim -- a fixed c_L, i.e. a fixed angle of attack, so constant
+    during a flight -- makes it the report's model with C = 1/2 rho S c (:meth:`glider`).
     """
 
     polar: DragPolar
@@ -1534,17 +1180,15 @@ class Sailplane:
             object.__setattr__(self, name, value)
 
     def glider(self, CL: float) -> Glider:
-        """The report's glider at trim ``CL`` [-], > 0: lumped ``CL`` and ``CD`` [kg/m]."""
+        """The report's glider at trim ``CL`` [-]: lumped CL and CD(CL) [kg/m]."""
         CL = _check_range("CL", CL, "(dimensionless)", above=0.0, at_most=100.0)
         return Glider(m=self.m, g=self.g,
                       CD=float(lumped(self.polar.CD(CL), self.rho, self.wing_area)),
                       CL=float(lumped(CL, self.rho, self.wing_area)))
 
     def speed_polar(self, CL: Any) -> SpeedPolar:
-        """Sink rate against airspeed of the steady glide, trim by trim.
-
-        Each trim ``CL`` [-] (number or array) is the model's equilibrium
-        (:func:`equilibrium`, from sympy); the sink rate is ``-V_eq sin(theta_eq)``.
+        """Steady glides trim by trim (``CL`` [-], numbers): each is the model's
+        :func:`equilibrium`, with sink rate ``-V_eq sin(theta_eq)``.
         """
         V, sink, ratio = [], [], []
         for c in np.atleast_1d(_check_values("CL", CL, "(dimensionless)", positive=True)):
@@ -1556,7 +1200,7 @@ class Sailplane:
         return SpeedPolar(np.array(V), np.array(sink), np.array(ratio))
 
     def trim_for_speed(self, V: float) -> float:
-        """The trimmed c_L [-] whose steady glide flies at airspeed ``V`` [m/s], by root finding."""
+        """The trim c_L [-] whose steady glide flies at airspeed ``V`` [m/s] (root finding)."""
         V = _check_range("V", V, "m/s", above=0.0)
         low, high = 1e-4, 10.0
         fastest, slowest = self.speed_polar([low]).V[0], self.speed_polar([high]).V[0]
@@ -1567,7 +1211,7 @@ class Sailplane:
 
 
 class Touchdown(NamedTuple):
-    """Where a flight meets the ground y = 0: time [s], range [m], speed [m/s]."""
+    """Where a flight meets the ground: time [s], range x [m], speed [m/s]."""
 
     t: float
     x: float
@@ -1575,27 +1219,12 @@ class Touchdown(NamedTuple):
 
 
 def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
-    """The first crossing of the height ``ground`` from above, interpolated.
+    """The first crossing of the height ``ground`` [m] from above, interpolated -- never the last sample.
 
-    For the reference the crossing is the root of y(t) of its dense output;
-    for a fixed-step flight, linear interpolation between the two samples
-    around it (exact for a straight glide).  Never the last sample.
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight that starts above ``ground``.
-    ground : float, optional
-        Height of the ground [m].
-
-    Returns
-    -------
-    Touchdown
-
-    Raises
-    ------
-    ValueError
-        If the flight does not start above the ground or does not reach it.
+    For the reference, the root of y(t) on its dense output; for a fixed-step
+    flight, linear interpolation between the samples around it (exact for a
+    straight glide).  A ValueError when the flight starts below the ground or
+    does not reach it.
     """
     flight = _check_single("flight", flight)
     ground = _check_real("ground", ground, "m")
@@ -1655,26 +1284,11 @@ def _printed_tolerance(printed: str) -> float:
 class Claim:
     """One numeric claim of the report and what we computed for it.
 
-    Attributes
-    ----------
-    id, section, claim, unit : str
-        Identification and the claim in words.
-    report : str or None
-        The value as the report prints it; None when the report has no value
-        for the parameters this run used.
-    reproduced : float or None
-        Our value computed the report's way (its method and step).
-    reference : float or None
-        The converged value (:func:`reference`), where one applies.
-    verdict : str
-        One of :data:`VERDICTS`, computed from the values.
-    difference : float or None
-        ``reproduced - report`` [unit].
-    tolerance : float or None
-        The agreement asked for [unit]: by default half a unit in the last
-        printed digit.
-    note : str
-        One line on what the comparison shows.
+    Attributes: ``id``, ``section``, ``claim``, ``unit``; ``report``, the value as
+    printed (None when this run's parameters are not the report's); ``reproduced``,
+    ours by the report's method; ``reference``, the converged value; ``verdict``,
+    one of :data:`VERDICTS`; ``difference`` = reproduced - report [unit];
+    ``tolerance``, the agreement asked [unit]; ``note``.
     """
 
     id: str
@@ -1701,16 +1315,17 @@ class Claim:
 
 
 class Ledger:
-    """The reproduction table of one notebook, shown and saved as computed.
+    """The reproduction table of one notebook, shown and saved (``<BUILD>/ledger/<notebook>.json``).
 
-    Parameters
-    ----------
-    notebook : str
-        Notebook name; the rows are written to ``build/ledger/<notebook>.json``.
+    ``parameters`` (the notebook's parameters cell, by name) are compared once with
+    ``report_parameters`` (the values the report used): when they differ, the
+    report's printed values do not apply and every claim gets the verdict "n/a".
     """
 
-    def __init__(self, notebook: str) -> None:
+    def __init__(self, notebook: str, parameters: dict | None = None,
+                 report_parameters: dict | None = None) -> None:
         self.notebook = _check_name("notebook", notebook)
+        self.report_case = parameters == report_parameters
         self.rows: list[Claim] = []
 
     def add(
@@ -1727,36 +1342,28 @@ class Ledger:
         bound: bool = False,
         consistent: bool = True,
         note: str = "",
-    ) -> Claim:
+        applies: bool | None = None,
+    ) -> None:
         """Add a claim; the verdict is computed here.
 
         Parameters
         ----------
         id, section, claim, unit : str
-            Identification; the claim in words.
         report : str or None
-            The printed value, as a string so its precision is known; None
-            (verdict ``"n/a"``) when the report has no value for this run.
-        reproduced : float or None
-            Our value by the report's method.
-        reference : float, optional
-            The converged value.
+            The printed value as a string (so its precision is known); None gives "n/a".
+        reproduced, reference : float or None
+            Ours by the report's method, and the converged value [unit].
         tol : float, optional
-            Agreement asked for [unit]; default half a unit in the last digit
-            of ``report``.  Give it for the report's "about" values.
+            Agreement asked [unit], > 0; by default half a unit in the last printed digit.
         bound : bool, optional
-            The report's value is an upper bound ("within 0.1 m/s"): the claim
-            is reproduced when ``reproduced <= report``.
+            The report's value is an upper bound ("within 0.1 m/s").
         consistent : bool, optional
-            False when the report contradicts itself on this claim (checked by
-            the caller): the verdict is then ``"report inconsistent"``.
+            False when the report contradicts itself on this claim.
         note : str, optional
-            One line of explanation; the converged value's deviation from the
-            report is appended.
-
-        Returns
-        -------
-        Claim
+            One line; the converged value's deviation from the report is appended.
+        applies : bool, optional
+            Whether the printed value applies to this run (default: the ledger's
+            comparison of the parameters), for a claim that rests on fewer of them.
         """
         for name, text in (("id", id), ("section", section), ("claim", claim), ("unit", unit),
                            ("note", note)):
@@ -1770,6 +1377,9 @@ class Ledger:
             tol = _check_range("tol", tol, unit, above=0.0)
         for name, flag in (("bound", bound), ("consistent", consistent)):
             _check_type(name, flag, bool, "True or False")
+        if not (self.report_case if applies is None else _check_type("applies", applies, bool,
+                                                                     "True, False or None")):
+            report = None
         difference = tolerance = None
         if report is None:
             verdict = "n/a"
@@ -1797,7 +1407,6 @@ class Ledger:
                     None if reference is None else float(reference),
                     verdict, difference, tolerance, note.lstrip("; "))
         self.rows = [r for r in self.rows if r.id != id] + [row]
-        return row
 
     def counts(self) -> dict[str, int]:
         """Number of rows per verdict."""
@@ -1862,20 +1471,9 @@ BATCH_ENV = "GLIDER_BATCH"
 
 
 def explore(function: Callable[..., None], **controls: Any) -> None:
-    """Show an ``ipywidgets.interact`` explorer, or draw its default once in batch runs.
-
-    nbclient (papermill, ``make report``) can deadlock on widget messages from
-    ``interact`` (jupyter/nbclient#312), so when the environment variable
-    ``GLIDER_BATCH`` is set the explorer calls ``function`` once with its own
-    default arguments -- drawing what the sliders start from, so the code is
-    still run and checked -- and says how to get the sliders.
-
-    Parameters
-    ----------
-    function : callable
-        Draws the figure; every argument needs a default.
-    **controls
-        Passed to ``ipywidgets.interact`` (widgets or abbreviations).
+    """An ``ipywidgets.interact`` explorer, or, in unattended runs (``GLIDER_BATCH``
+    set), one call of ``function`` with its defaults: nbclient can deadlock on
+    widget messages (jupyter/nbclient#312).  ``controls`` go to ``interact``.
     """
     if not callable(function):
         raise ValueError(f"function must be a function that draws; got {_describe(function)}")
@@ -1890,25 +1488,10 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
 
 
 def printed(value: float, spec: str, below: float, unit: str = "") -> str:
-    """A number as a notebook prints it, or a bound when it is zero up to round-off.
+    """``value`` formatted with ``spec``, or ``"< below unit"`` when it is below ``below``.
 
-    Round-off differs between CPUs and stored outputs are compared as text, so a
-    quantity below ``below`` is printed as ``"< below unit"``, never as digits.
-
-    Parameters
-    ----------
-    value : float
-        The number [unit].
-    spec : str
-        Its format, e.g. ``"+.3g"``.
-    below : float
-        The size [unit] under which it is round-off, > 0.
-    unit : str, optional
-        Appended after a space.
-
-    Returns
-    -------
-    str
+    Round-off differs between CPUs and stored outputs are compared as text: a
+    quantity that is zero up to rounding is printed as a bound, never as digits.
     """
     value = _check_real("value", value)
     below = _check_range("below", below, unit, above=0.0)
@@ -1917,15 +1500,7 @@ def printed(value: float, spec: str, below: float, unit: str = "") -> str:
 
 
 def save_figure(fig: plt.Figure, name: str) -> None:
-    """Save a figure as ``build/figures/<name>.png``.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The figure.
-    name : str
-        File stem, e.g. ``"fig_3_6"``.
-    """
+    """Save ``fig`` as ``<BUILD>/figures/<name>.png``."""
     _check_type("fig", fig, plt.Figure, "a matplotlib Figure")
     path = BUILD / "figures" / f"{_check_name('name', name)}.png"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -1946,10 +1521,8 @@ LABELS = {
 
 
 def use_style() -> None:
-    """Set the figure and printing style of every notebook (one place for rcParams).
-
-    Also turns on sympy's pretty printing, so that a displayed expression has a
-    readable plain-text form (unicode) beside its LaTeX, for offline HTML.
+    """The figure style of every notebook (one place for rcParams), and sympy's
+    pretty printing (a readable plain-text form beside the LaTeX).
     """
     sp.init_printing(use_unicode=True)
     plt.rcParams.update({
@@ -1977,22 +1550,8 @@ def _axes(ax: plt.Axes | None) -> plt.Axes:
 def plot_time_series(
     flight: Flight, quantity: str = "V", ax: plt.Axes | None = None, **style: Any
 ) -> plt.Axes:
-    """Plot one state variable against time.
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight or a batch (one line per flight).
-    quantity : {"V", "theta", "x", "y"}
-        What to plot.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure when None.
-    **style
-        Passed to ``Axes.plot`` (label, color, ...).
-
-    Returns
-    -------
-    matplotlib.axes.Axes
+    """Plot ``quantity`` ("V", "theta", "x" or "y") of a flight or batch against time
+    on ``ax`` (a new figure when None); ``style`` goes to ``Axes.plot``.  Returns the Axes.
     """
     _check_type("flight", flight, Flight, "a gh.Flight")
     quantity = _check_choice("quantity", quantity, ("V", "theta", "x", "y"))
@@ -2004,21 +1563,7 @@ def plot_time_series(
 
 
 def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) -> plt.Axes:
-    """Plot the flight path, height y [m] against horizontal distance x [m].
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight or a batch.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure when None.
-    **style
-        Passed to ``Axes.plot``.
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
+    """Plot height y [m] against distance x [m] of a flight or batch; as :func:`plot_time_series`."""
     _check_type("flight", flight, Flight, "a gh.Flight")
     ax = _axes(ax)
     _plot(ax, flight.x, flight.y, **style)
@@ -2030,22 +1575,8 @@ def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) ->
 def plot_phase(
     flight: Flight, ax: plt.Axes | None = None, wrap: bool = True, **style: Any
 ) -> plt.Axes:
-    """Plot the phase plane, theta [rad] against V [m/s].
-
-    Parameters
-    ----------
-    flight : Flight
-        A single flight or a batch.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure when None.
-    wrap : bool, optional
-        Wrap theta into (-pi, pi]; the line is broken where it jumps.
-    **style
-        Passed to ``Axes.plot``.
-
-    Returns
-    -------
-    matplotlib.axes.Axes
+    """Plot theta [rad] against V [m/s]; ``wrap`` folds theta into (-pi, pi], breaking the
+    line where it jumps.  As :func:`plot_time_series`.
     """
     _check_type("flight", flight, Flight, "a gh.Flight")
     _check_type("wrap", wrap, bool, "True or False")
@@ -2072,29 +1603,13 @@ def plot_direction_field(
     ax: plt.Axes | None = None,
     resolution: int = 200,
 ) -> plt.Axes:
-    """Signs of dV/dt and dtheta/dt over the (V, theta) plane, with nullclines.
+    """Signs of dV/dt and dtheta/dt over a window of the (V, theta) plane, with nullclines.
 
-    Shading marks the four sign combinations; the solid line is the V
-    nullcline (dV/dt = 0), the dashed line the theta nullcline
-    (dtheta/dt = 0); arrows show the direction field (not to scale); the
-    equilibrium is marked when it lies inside the window.
-
-    Parameters
-    ----------
-    glider : Glider
-        Parameters.
-    V_range : (float, float)
-        Speeds [m/s] to show.
-    theta_range : (float, float)
-        Flight-path angles [rad] to show.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure when None.
-    resolution : int, optional
-        Grid points per axis.
-
-    Returns
-    -------
-    matplotlib.axes.Axes
+    Shading marks the four sign combinations; the solid line is dV/dt = 0, the
+    dashed one dtheta/dt = 0; arrows show the direction (not to scale); a star
+    marks the steady glide when it is in the window.  ``V_range`` [m/s] and
+    ``theta_range`` [rad] are (low, high); ``resolution`` points per axis.
+    Returns the Axes.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     V_range = _check_window("V_range", V_range, "m/s", positive=True)

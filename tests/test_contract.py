@@ -24,7 +24,9 @@ BATCH = gh.simulate(G, np.array([30.0, 20.0]), np.array([-0.1, 0.1]), 5.0, 0.25)
 
 def ledger_add(**changes):
     arguments = dict(id="a", section="1", claim="c", unit="m", report="1.0", reproduced=1.0)
-    return gh.Ledger("t").add(**{**arguments, **changes})
+    ledger = gh.Ledger("t")
+    ledger.add(**{**arguments, **changes})
+    return ledger.rows[-1]
 
 
 # (parameter the message must name, call)
@@ -131,6 +133,7 @@ BAD_INPUTS = [
     ("consistent", lambda: ledger_add(consistent=None)),
     ("id", lambda: ledger_add(id=3)),
     ("note", lambda: ledger_add(note=None)),
+    ("applies", lambda: ledger_add(applies="yes")),
     ("verdict", lambda: gh.Claim("a", "1", "c", "m", None, None, None, "fine", None, None, "")),
     ("function", lambda: gh.explore(None)),
     ("fig", lambda: gh.save_figure(None, "x")),

@@ -193,3 +193,13 @@ def test_a_step_that_lands_exactly_on_zero_speed_stops_there():
     assert alone.message == batch.message[0]
     assert "V = 0 m/s <= 0" in alone.message
     assert batch.status[1] == "ok"
+
+
+def test_euler_is_the_report_appendix_c_loop(glider):
+    from benchmark import appendix_c  # the report's loop, as printed
+
+    _, report = appendix_c(30.0, -0.1, 600.0, 64)
+    euler = gh.simulate(glider, 30.0, -0.1, 600.0, 1 / 64)
+    for k, name in enumerate(("V", "theta", "x", "y")):
+        difference = np.max(np.abs(getattr(euler, name) - report[k]))
+        assert difference <= 1e-10 * np.max(np.abs(report[k])), name
