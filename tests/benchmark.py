@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import platform
 import statistics
 import sys
@@ -183,7 +184,8 @@ def main() -> int:
     ]
     for text, ok in checks:
         print(f"{'PASS' if ok else 'MISS'}  {text}")
-    out = Path(gh.BUILD) / "bench.json"
+    out = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent.parent / "build")
+    out = out / "bench.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"machine": platform.machine(), "python": platform.python_version(),
                                "numpy": np.__version__, "repeats": REPEATS,

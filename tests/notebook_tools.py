@@ -33,6 +33,7 @@ import shutil
 import subprocess
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import nbformat
@@ -145,9 +146,11 @@ def nbval(paths: list[str], probe: bool = False, extra: list[str] | None = None,
     """Run pytest --nbval over stored notebooks (strict: every output compared)."""
     env = {**os.environ, "GLIDER_BATCH": "1", **(probe_environment() if probe else {})}
     env["GLIDER_BUILD"] = str(BUILD / ("probe" if probe else "nbval"))
+    # One worker per core; loadscope keeps the cells of a notebook together, in order.
+    workers = ["-n", str(min(len(paths), os.cpu_count() or 1)), "--dist", "loadscope"]
     command = [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env",
                "-p", "no:cacheprovider", "--nbval-sanitize-with",
-               str(ROOT / "tests" / "nbval_sanitize.cfg"), *(extra or []), *paths]
+               str(ROOT / "tests" / "nbval_sanitize.cfg"), *workers, *(extra or []), *paths]
     return subprocess.run(command, cwd=cwd, env=env, check=False)
 
 
@@ -536,18 +539,27 @@ def command_report(_words: list[str]) -> int:
     shutil.rmtree(staging, ignore_errors=True)
     notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
     try:
-        for notebook in notebooks:
-            print(f"== {notebook.stem}", flush=True)
-            try:
-                execute(notebook, staging / "notebooks" / notebook.name, {}, staging)
-            except Exception:  # noqa: BLE001 -- said in one line; the failed notebook is kept
-                print(f"make report: notebook {notebook.stem} failed, in the cell shown above; "
-                      f"the executed notebook is {build / 'failed' / notebook.name}",
+        # The notebooks are independent: one process per core executes them.
+        with ProcessPoolExecutor(max_workers=min(len(notebooks), os.cpu_count() or 1)) as pool:
+            runs = {pool.submit(execute, notebook, staging / "notebooks" / notebook.name, {},
+                                staging, False): notebook for notebook in notebooks}
+            failed = []
+            for run in as_completed(runs):
+                notebook = runs[run]
+                if run.exception() is None:
+                    print(f"== {notebook.stem}: executed", flush=True)
+                    continue
+                print(f"make report: notebook {notebook.stem} failed: {run.exception()}",
                       file=sys.stderr)
-                (build / "failed").mkdir(parents=True, exist_ok=True)
+                failed.append(notebook)
+        if failed:
+            (build / "failed").mkdir(parents=True, exist_ok=True)
+            for notebook in failed:
                 shutil.move(staging / "notebooks" / f"{notebook.stem}.FAILED.ipynb",
                             build / "failed" / notebook.name)
-                return 1
+            print(f"make report: the executed notebooks are in {build / 'failed'}; no report "
+                  "was written", file=sys.stderr)
+            return 1
         render(staging)
         write_index(staging)
         changes = verdict_changes(ledger_verdicts(staging / "ledger"))
