@@ -85,10 +85,8 @@ PARAMETER_RANGE = (1e-12, 1e12)
 _G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in ("", "0") else 1.0
 
 
-# ==========================================================================
 # 1. The model, symbolically.
 #    Equations 2.1-2.4 in sympy and what sympy derives from them; uses nothing else here.
-# ==========================================================================
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:
     """The report's equations 2.1-2.4 and what sympy derives from them.
@@ -160,12 +158,9 @@ def _derive_model() -> SymbolicModel:
 
     jac = sp.Matrix([dV, dtheta]).jacobian([V, theta])
     jac_eq = sp.simplify(jac.subs({V: V_eq, theta: theta_eq}))
-    return SymbolicModel(
-        V=V, theta=theta, x=x, y=y, m=m, g=g, C_D=C_D, C_L=C_L,
-        rhs=sp.Matrix([dV, dtheta, dx, dy]),
-        V_squared_on_theta_nullcline=V2,
-        theta_eq=theta_eq, V_eq=V_eq, jacobian=jac, jacobian_eq=jac_eq,
-    )
+    return SymbolicModel(V=V, theta=theta, x=x, y=y, m=m, g=g, C_D=C_D, C_L=C_L,
+                         rhs=sp.Matrix([dV, dtheta, dx, dy]), V_squared_on_theta_nullcline=V2,
+                         theta_eq=theta_eq, V_eq=V_eq, jacobian=jac, jacobian_eq=jac_eq)
 
 
 #: The report's model and its sympy derivations (built once at import).
@@ -173,10 +168,8 @@ MODEL = _derive_model()
 
 
 class _SquarePrinter(PythonCodePrinter):
-    """Prints ``V**2`` as ``V*V``: correctly rounded for floats and arrays alike, and cheaper.
-
-    With it the right-hand side of one flight (Python floats) and of a batch
-    (numpy arrays) is the same source, so both give the same bits.
+    """Prints ``V**2`` as ``V*V``: correctly rounded for floats and arrays alike, so one flight
+    and a batch run the same source and get the same bits.
     """
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
@@ -188,13 +181,10 @@ class _SquarePrinter(PythonCodePrinter):
 
 @cache
 def _lambdified(what: str, module: str = "math") -> Callable[..., Any]:
-    """A numeric function derived from MODEL by sympy's lambdify.
-
-    ``what`` is ``"rhs"`` (all four slopes, ``f(V, theta, x, y, m, g, C_D, C_L)``),
-    ``"rhs V"`` / ``"rhs theta"`` (only that variable moves: the report's
-    single-equation experiments), ``"equilibrium"`` (``f(m, g, C_D, C_L)``) or
-    ``"jacobian"`` (``f(m, g, C_D, C_L, V, theta)``); ``module`` is ``"math"``
-    (floats) or ``"numpy"`` (arrays).
+    """A function lambdified from MODEL: ``"rhs"`` (``f(V, theta, x, y, m, g, C_D, C_L)``),
+    ``"rhs V"``/``"rhs theta"`` (only that variable moves), ``"equilibrium"``
+    (``f(m, g, C_D, C_L)``) or ``"jacobian"`` (``f(m, g, C_D, C_L, V, theta)``),
+    for ``module`` "math" (floats) or "numpy" (arrays).
     """
     state = (MODEL.V, MODEL.theta, MODEL.x, MODEL.y)
     if what == "equilibrium":
@@ -210,10 +200,8 @@ def _lambdified(what: str, module: str = "math") -> Callable[..., Any]:
     return sp.lambdify((*state, *MODEL.parameters), tuple(rows), module, cse=True, printer=printer)
 
 
-# ==========================================================================
 # 2. Input checks.
 #    Turn every bad value into a ValueError naming the parameter and its range.
-# ==========================================================================
 def _describe(value: Any) -> str:
     text = repr(value)
     return f"{text[:60]}{'...' if len(text) > 60 else ''} (a {type(value).__name__})"
@@ -405,25 +393,21 @@ class _LeftModel(Exception):
 
 
 def _bound(glider: Glider, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
-    """The lambdified right-hand side as ``f(V, theta, x, y)``, the glider's parameters bound.
-
-    They are bound as the defaults of a copy of the one lambdified function: a
-    plain Python call, which costs less than a ``functools.partial``.
+    """The lambdified right-hand side as ``f(V, theta, x, y)``, the parameters bound as the
+    defaults of a copy of the one lambdified function (cheaper to call than a partial).
     """
     function = _lambdified("rhs" if moving is None else f"rhs {moving}", module)
     return types.FunctionType(function.__code__, function.__globals__, "slope", glider.values)
 
 
 def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> Callable[..., Any]:
-    """The right-hand side of ``glider`` as ``f(V, theta, x, y)``, for one kind of caller.
+    """The right-hand side as ``f(V, theta, x, y)`` for one kind of caller.
 
-    ``"flight"`` (floats): a stage is checked before it is evaluated, raising
-    ``_LeftModel``, since Python floats raise where arrays give inf.  ``"euler"``
-    (floats): unchecked, as Euler evaluates only states the driver has checked.
-    ``"batch"`` (arrays): every stage is recorded in ``f.stages`` for the driver
-    to check afterwards.  ``"solver"`` (floats, for DOP853): a trial stage at
-    V < 0 is evaluated, so that the solver rejects the step; only V = 0 or a
-    non-finite state raises.  ``moving`` ("V" or "theta") freezes the other variable.
+    ``"flight"``: floats, each stage checked before it is evaluated (``_LeftModel``);
+    ``"euler"``: unchecked (Euler only evaluates states the driver accepted);
+    ``"batch"``: arrays, every stage kept in ``f.stages`` for the driver to check;
+    ``"solver"``: for DOP853, stages at V < 0 are evaluated so that the solver
+    rejects the step.  ``moving`` ("V" or "theta") freezes the other variable.
     """
     rhs_numbers = _bound(glider, "numpy" if kind == "batch" else "math", moving)
     if kind == "euler":
@@ -447,13 +431,11 @@ def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> C
 
 def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, every: int,
            batch: bool = False) -> tuple[np.ndarray, list[tuple], Any]:
-    """Take up to ``n`` fixed steps of ``method`` from ``state``; the loop behind every flight.
+    """Up to ``n`` fixed steps of ``method`` from ``state``: the loop behind every flight.
 
-    ``state`` holds four floats (one flight) or four arrays (a batch, whose
-    stopped members keep their last valid state while the others fly on).
-    Every ``every``-th step is kept, and the last.
-    Returns the kept steps, the kept states and how the flight(s) stopped:
-    ``(step, status code, V)`` for one flight, arrays of those for a batch.
+    ``state`` is four floats, or four arrays for a batch (stopped members keep their
+    last valid state).  Keeps every ``every``-th step and the last; returns the kept
+    steps, the kept states and the stop: ``(step, status code, V)`` (arrays for a batch).
     """
     step, inf = STEPS[method], math.inf
     rows = [state]
@@ -495,11 +477,8 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
 
 def _sort_out(i: int, state: tuple, new: tuple, stages: list, alive: np.ndarray, stop: list,
               final: list) -> tuple:
-    """A batch after step ``i``: stop the members whose stages or new state left the model.
-
-    The first stage (in the order a single flight evaluates them) that is not
-    finite makes a member ``diverged``, one at V <= 0 ``zero_speed``; stopped
-    members keep their last valid state (also in ``final``).
+    """A batch after step ``i``: stop the members whose stages or new state left the model,
+    by the first bad stage in a single flight's order (non-finite: diverged, else zero speed).
     """
     code = np.zeros(alive.shape, dtype=np.int8)
     V_bad = np.zeros(alive.shape)
@@ -633,10 +612,8 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
 
 def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, every: int = 1,
           working: int = 0) -> tuple[float, float, int]:
-    """Check a time span and step; refuse work or memory beyond the limits.
-
-    ``sample_bytes`` is the memory of one kept step and ``working`` the working
-    memory [bytes]; returns ``(t_end, dt, n)`` with ``n = round(t_end / dt)`` steps.
+    """Check t_end and dt; refuse work or memory (bytes per kept step, working bytes) over the
+    limits.  Returns ``(t_end, dt, n = round(t_end / dt))``.
     """
     t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e9)
     dt = _check_range("dt", dt, "s", above=0.0)
@@ -663,24 +640,19 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
              sample_every: int | None = 1) -> Flight:
     """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
 
-    Euler is the report's Appendix C: every slope from the old state, then
-    ``X + dt*dXdt``, for ``n = round(t_end/dt)`` steps.  A flight whose next step
-    (or an RK4 stage) would take V to <= 0 stops at its last valid step with
-    status ``"zero_speed"``; a non-finite state stops it with ``"diverged"``.
-    Theta is never wrapped.  Arrays of starts fly a batch: the same steps on
-    arrays, each member bit for bit as it would fly alone.
+    Euler is the report's Appendix C (every slope from the old state, then
+    ``X + dt*dXdt``, ``n = round(t_end/dt)`` steps).  A flight whose next step or an
+    RK4 stage would take V to <= 0 stops at its last valid step with status
+    ``"zero_speed"``; a non-finite state with ``"diverged"``.  Theta is never wrapped.
+    Arrays of starts fly a batch, each member bit for bit as it would fly alone.
 
     Parameters
     ----------
     glider : Glider
-    V0 : float or array_like
-        Initial speed [m/s], > 0; a 1-D array flies a batch.
-    theta0, x0, y0 : float or array_like
-        Initial flight-path angle [rad] and position [m], broadcast against V0.
-    t_end : float
-        End time [s], in (0, 1e9].
-    dt : float
-        Step [s], in (0, t_end].
+    V0, theta0, x0, y0 : float or array_like
+        Start: speed [m/s, > 0], flight-path angle [rad], position [m]; 1-D arrays fly a batch.
+    t_end, dt : float
+        End time [s], in (0, 1e9], and step [s], in (0, t_end].
     method : {"euler", "rk4"}
     sample_every : int or None, optional
         Keep every k-th step (and the last); None keeps the start and the end.
@@ -688,8 +660,8 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
     Returns
     -------
     Flight
-        Samples at ``t = i*dt``.  At most :data:`MAX_FLIGHT_STEPS` flight-steps and
-        :data:`MAX_MEMORY_BYTES` of memory: beyond them a ValueError says what to change.
+        Samples at ``t = i*dt``.  Over :data:`MAX_FLIGHT_STEPS` flight-steps or
+        :data:`MAX_MEMORY_BYTES` a ValueError says what to change.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     method = _check_choice("method", method, METHODS)
@@ -1252,10 +1224,8 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
                      between(np.asarray(flight.V)))
 
 
-# ==========================================================================
 # 6. The reproduction ledger.
 #    Claims of the report against our numbers, with computed verdicts; saved as JSON.
-# ==========================================================================
 #: Where notebooks write what they make (figures, ledgers): the folder named by the
 #: environment variable GLIDER_BUILD (make sets it: build/report's own folder for
 #: make report, build/runs/... for runs), else build/lab/ beside this module, so that
@@ -1328,22 +1298,10 @@ class Ledger:
         self.report_case = parameters == report_parameters
         self.rows: list[Claim] = []
 
-    def add(
-        self,
-        id: str,
-        section: str,
-        claim: str,
-        unit: str,
-        report: str | None,
-        reproduced: float | None,
-        reference: float | None = None,
-        *,
-        tol: float | None = None,
-        bound: bool = False,
-        consistent: bool = True,
-        note: str = "",
-        applies: bool | None = None,
-    ) -> None:
+    def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
+            reproduced: float | None, reference: float | None = None, *,
+            tol: float | None = None, bound: bool = False, consistent: bool = True,
+            note: str = "", applies: bool | None = None) -> None:
         """Add a claim; the verdict is computed here.
 
         Parameters
@@ -1462,10 +1420,8 @@ class Ledger:
 
 
 
-# ==========================================================================
 # 7. Plots, figures and explorers.
 #    Plot helpers take ax=None and return the Axes; one place sets the style.
-# ==========================================================================
 #: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
 BATCH_ENV = "GLIDER_BATCH"
 
@@ -1507,17 +1463,9 @@ def save_figure(fig: plt.Figure, name: str) -> None:
     fig.savefig(path, dpi=100)
 
 
-# --------------------------------------------------------------------------
-
-
 #: Axis label (quantity and unit) of every state variable and of time.
-LABELS = {
-    "t": "time t (s)",
-    "V": "speed V (m/s)",
-    "theta": "flight-path angle θ (rad)",
-    "x": "horizontal distance x (m)",
-    "y": "height y (m)",
-}
+LABELS = {"t": "time t (s)", "V": "speed V (m/s)", "theta": "flight-path angle θ (rad)",
+          "x": "horizontal distance x (m)", "y": "height y (m)"}
 
 
 def use_style() -> None:
@@ -1525,14 +1473,8 @@ def use_style() -> None:
     pretty printing (a readable plain-text form beside the LaTeX).
     """
     sp.init_printing(use_unicode=True)
-    plt.rcParams.update({
-        "figure.figsize": (7.0, 4.0),
-        "figure.dpi": 100,
-        "axes.grid": True,
-        "grid.alpha": 0.3,
-        "legend.frameon": False,
-        "savefig.bbox": "tight",
-    })
+    plt.rcParams.update({"figure.figsize": (7.0, 4.0), "figure.dpi": 100, "axes.grid": True,
+                         "grid.alpha": 0.3, "legend.frameon": False, "savefig.bbox": "tight"})
 
 
 def _plot(ax: plt.Axes, *data: Any, **style: Any) -> None:
@@ -1547,9 +1489,8 @@ def _axes(ax: plt.Axes | None) -> plt.Axes:
     return plt.subplots()[1] if ax is None else _check_type("ax", ax, plt.Axes, "a matplotlib Axes")
 
 
-def plot_time_series(
-    flight: Flight, quantity: str = "V", ax: plt.Axes | None = None, **style: Any
-) -> plt.Axes:
+def plot_time_series(flight: Flight, quantity: str = "V", ax: plt.Axes | None = None,
+                     **style: Any) -> plt.Axes:
     """Plot ``quantity`` ("V", "theta", "x" or "y") of a flight or batch against time
     on ``ax`` (a new figure when None); ``style`` goes to ``Axes.plot``.  Returns the Axes.
     """
@@ -1572,9 +1513,8 @@ def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) ->
     return ax
 
 
-def plot_phase(
-    flight: Flight, ax: plt.Axes | None = None, wrap: bool = True, **style: Any
-) -> plt.Axes:
+def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
+               **style: Any) -> plt.Axes:
     """Plot theta [rad] against V [m/s]; ``wrap`` folds theta into (-pi, pi], breaking the
     line where it jumps.  As :func:`plot_time_series`.
     """
@@ -1596,13 +1536,9 @@ def plot_phase(
     return ax
 
 
-def plot_direction_field(
-    glider: Glider,
-    V_range: tuple[float, float] = (10.0, 40.0),
-    theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
-    ax: plt.Axes | None = None,
-    resolution: int = 200,
-) -> plt.Axes:
+def plot_direction_field(glider: Glider, V_range: tuple[float, float] = (10.0, 40.0),
+                         theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
+                         ax: plt.Axes | None = None, resolution: int = 200) -> plt.Axes:
     """Signs of dV/dt and dtheta/dt over a window of the (V, theta) plane, with nullclines.
 
     Shading marks the four sign combinations; the solid line is dV/dt = 0, the
