@@ -89,14 +89,10 @@ _G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in 
 #    Equations 2.1-2.4 in sympy and what sympy derives from them; uses nothing else here.
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:
-    """The report's equations 2.1-2.4 and what sympy derives from them.
-
-    Attributes: the state symbols ``V`` [m/s], ``theta`` [rad], ``x``, ``y`` [m];
-    the parameters ``m`` [kg], ``g`` [m/s**2], ``C_D``, ``C_L`` [kg/m]; ``rhs``,
-    the matrix (dV/dt, dtheta/dt, dx/dt, dy/dt); ``V_squared_on_theta_nullcline``,
-    V**2 solved from dtheta/dt = 0; ``theta_eq`` and ``V_eq``, the steady glide;
-    ``jacobian``, d(dV/dt, dtheta/dt)/d(V, theta); ``jacobian_eq``, it at the
-    steady glide, in the parameters only.
+    """The report's equations 2.1-2.4 and what sympy derives from them: the state symbols
+    ``V, theta, x, y``, the parameters ``m, g, C_D, C_L``, ``rhs``, ``V_squared_on_theta_nullcline``,
+    the steady glide ``theta_eq``, ``V_eq``, and the ``jacobian`` of (dV/dt, dtheta/dt) in
+    (V, theta), also at the steady glide (``jacobian_eq``).
     """
 
     V: sp.Symbol
@@ -305,17 +301,10 @@ def _check_name(name: str, value: Any) -> str:
 # ==========================================================================
 @dataclasses.dataclass(frozen=True)
 class Glider:
-    """Mass, gravity and the lumped coefficients of one glider.
+    """Mass m [kg], gravity g [m/s**2] and lumped coefficients CD, CL [kg/m] of one glider.
 
-    Parameters
-    ----------
-    m : float
-        Mass [kg], in [1e-12, 1e12]; the report's Cirrus weighs 390 kg.
-    g : float
-        Gravitational acceleration [m/s**2], in [1e-12, 1e12].
-    CD, CL : float
-        Lumped drag and lift coefficients [kg/m] (force = C V**2), CD in [0, 1e12],
-        CL in [1e-12, 1e12]: within these ranges nothing the model derives overflows.
+    m, g and CL in [1e-12, 1e12], CD in [0, 1e12]: within these nothing the model derives
+    overflows.  The defaults are the report's Cirrus (390 kg, C_D = 0.04, C_L = 1.48).
     """
 
     m: float = 390.0
@@ -325,13 +314,9 @@ class Glider:
 
     def __post_init__(self) -> None:
         low, high = PARAMETER_RANGE
-        checked = {
-            "m": _check_range("m", self.m, "kg", at_least=low, at_most=high),
-            "g": _check_range("g", self.g, "m/s**2", at_least=low, at_most=high),
-            "CD": _check_range("CD", self.CD, "kg/m", at_least=0.0, at_most=high),
-            "CL": _check_range("CL", self.CL, "kg/m", at_least=low, at_most=high),
-        }
-        for name, value in checked.items():
+        for name, unit, lowest in (("m", "kg", low), ("g", "m/s**2", low), ("CD", "kg/m", 0.0),
+                                   ("CL", "kg/m", low)):
+            value = _check_range(name, getattr(self, name), unit, at_least=lowest, at_most=high)
             object.__setattr__(self, name, value)
 
     @property
@@ -504,18 +489,14 @@ def _parked(alive: np.ndarray, new: tuple, state: tuple) -> tuple:
 
 @dataclasses.dataclass
 class Flight:
-    """One flight, or a batch of flights advanced together (as :func:`simulate` and
-    :func:`reference` return them).
+    """One flight, or a batch advanced together, as :func:`simulate` and :func:`reference` return it.
 
-    Attributes: ``t`` [s], sample times; ``V`` [m/s], ``theta`` [rad, never
-    wrapped], ``x``, ``y`` [m], shape (samples,) or, for a batch, (samples,
-    flights) masked after a flight stopped (the data underneath holds its last
-    valid state); ``status``, one of :data:`STATUSES` (per flight), and
-    ``message``, what happened in words; ``glider``; ``V0``, ``theta0``, ``x0``,
-    ``y0``, the start; ``t_end`` [s], as asked; ``dt`` [s] (None for the
-    reference); ``method``; ``sample_every``; ``steps`` taken; ``rhs_evaluations``
-    per flight; ``dense(t)``, the reference's state at any time; ``final``, the
-    last valid state (4,) or (4, flights).
+    ``t`` [s]; ``V`` [m/s], ``theta`` [rad, never wrapped], ``x``, ``y`` [m], shaped (samples,)
+    or (samples, flights) masked after a member stopped (its last valid state beneath);
+    ``status`` (one of :data:`STATUSES`) and ``message`` per flight; ``glider``; the start
+    ``V0``, ``theta0``, ``x0``, ``y0``; ``t_end``, ``dt`` [s] (None for the reference);
+    ``method``; ``sample_every``; ``steps``; ``rhs_evaluations``; ``dense(t)`` (reference
+    only); ``final``, the last valid state.
     """
 
     t: np.ndarray
@@ -579,14 +560,11 @@ class Flight:
         if stored_steps[on_grid][-1] != steps:
             t = np.append(t, steps * self.dt)
             arrays = [np.append(a, f) for a, f in zip(arrays, self.final[:, index], strict=True)]
-        return Flight(
-            t, *arrays, status=str(self.status[index]), message=self.message[index],
-            glider=self.glider, V0=float(self.V0[index]), theta0=float(self.theta0[index]),
-            t_end=self.t_end, dt=self.dt, method=self.method, x0=float(self.x0[index]),
-            y0=float(self.y0[index]), sample_every=self.sample_every, steps=steps,
-            rhs_evaluations=steps * EVALUATIONS_PER_STEP[self.method],
-            final=self.final[:, index].copy(),
-        )
+        return Flight(t, *arrays, str(self.status[index]), self.message[index], self.glider,
+                      *(float(getattr(self, q)[index]) for q in ("V0", "theta0")), self.t_end,
+                      self.dt, self.method, *(float(getattr(self, q)[index]) for q in ("x0", "y0")),
+                      self.sample_every, steps, steps * EVALUATIONS_PER_STEP[self.method],
+                      final=self.final[:, index].copy())
 
 
 def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float,
@@ -596,18 +574,14 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
             return f"reached t_end = {t_end:.6g} s"
         return (f"reached t = {t_stop:.9g} s: t_end = {t_end:.9g} s is not a whole number of "
                 f"steps dt = {dt:.6g} s, so round(t_end/dt) = {round(t_stop / dt)} steps were taken")
+    step = f"t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step (dt = {dt:.6g} s)"
     if code == 1:
-        return (
-            f"speed reaches zero at t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step "
-            f"(dt = {dt:.6g} s) "
-            f"would take it to V = {V_bad:.3g} m/s <= 0, where the model is singular (dtheta/dt "
-            "divides by V). The arrays end at the last valid step. Near zero speed the exact "
-            "path turns over very fast: use a smaller dt, or gh.reference(), whose adaptive "
-            "step follows the turn."
-        )
-    return (f"diverged at t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step "
-            f"(dt = {dt:.6g} s) gives a "
-            "non-finite state. The arrays end at the last valid step; use a smaller dt.")
+        return (f"speed reaches zero at {step} would take it to V = {V_bad:.3g} m/s <= 0, where "
+                "the model is singular (dtheta/dt divides by V). The arrays end at the last "
+                "valid step. Near zero speed the exact path turns over very fast: use a smaller "
+                "dt, or gh.reference(), whose adaptive step follows the turn.")
+    return (f"diverged at {step} gives a non-finite state. The arrays end at the last valid "
+            "step; use a smaller dt.")
 
 
 def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, every: int = 1,
@@ -640,28 +614,15 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
              sample_every: int | None = 1) -> Flight:
     """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
 
-    Euler is the report's Appendix C (every slope from the old state, then
-    ``X + dt*dXdt``, ``n = round(t_end/dt)`` steps).  A flight whose next step or an
-    RK4 stage would take V to <= 0 stops at its last valid step with status
-    ``"zero_speed"``; a non-finite state with ``"diverged"``.  Theta is never wrapped.
-    Arrays of starts fly a batch, each member bit for bit as it would fly alone.
-
-    Parameters
-    ----------
-    glider : Glider
-    V0, theta0, x0, y0 : float or array_like
-        Start: speed [m/s, > 0], flight-path angle [rad], position [m]; 1-D arrays fly a batch.
-    t_end, dt : float
-        End time [s], in (0, 1e9], and step [s], in (0, t_end].
-    method : {"euler", "rk4"}
-    sample_every : int or None, optional
-        Keep every k-th step (and the last); None keeps the start and the end.
-
-    Returns
-    -------
-    Flight
-        Samples at ``t = i*dt``.  Over :data:`MAX_FLIGHT_STEPS` flight-steps or
-        :data:`MAX_MEMORY_BYTES` a ValueError says what to change.
+    Euler is the report's Appendix C (every slope from the old state, then X + dt*dXdt,
+    ``n = round(t_end/dt)`` steps).  A flight whose next step or an RK4 stage would take
+    V to <= 0 stops at its last valid step with status ``"zero_speed"``; a non-finite
+    state with ``"diverged"``; theta is never wrapped.  The start -- ``V0`` [m/s, > 0],
+    ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a batch, each member bit for
+    bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt`` [s] in (0, t_end];
+    ``sample_every=k`` keeps every k-th step and the last (None: start and end).
+    Returns a :class:`Flight` sampled at ``t = i*dt``; beyond :data:`MAX_FLIGHT_STEPS`
+    flight-steps or :data:`MAX_MEMORY_BYTES` a ValueError says what to change.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     method = _check_choice("method", method, METHODS)
@@ -756,12 +717,10 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
               dt: float | None = None) -> Flight:
     """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
 
-    The independent solution every reproduced number is compared against.  It
-    stops with status ``"zero_speed"`` (a terminal event) only if the speed really
-    reaches zero.  Arguments as :func:`simulate` (one flight); ``rtol`` and
-    ``atol`` in [1e-14, 1e-2]; ``dt`` [s] samples the result on simulate's grid
-    ``t = k*dt``, k = 0 ... round(t_end/dt), instead of the solver's own steps.
-    Returns a :class:`Flight` with ``method="dop853"`` and ``dense(t)``.
+    The independent solution every reproduced number is compared against; status
+    ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments
+    as :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-14, 1e-2]; ``dt`` [s]
+    samples it at ``t = k*dt`` as simulate would, instead of at the solver's steps.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     start = [_check_range("V0", V0, "m/s", above=0.0),
@@ -815,14 +774,10 @@ class FrozenSolution(NamedTuple):
 
 def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float,
                     t_end: float, dt: float | None = None) -> FrozenSolution:
-    """Solve equation 2.1 or 2.2 alone, the other variable held fixed (the report's §3.1).
-
-    ``variable="theta"`` integrates 2.2 at constant V, ``"V"`` integrates 2.1 at
-    constant theta: MODEL's right-hand side with the other rows zero, flown by the
-    same driver (:func:`euler_step` with step ``dt`` [s], ``round(t_end/dt)``
-    steps) or, for ``dt=None``, by DOP853 sampled every second.  ``initial`` and
-    ``frozen`` are the values [m/s or rad] of the evolving and the held variable;
-    ``t_end`` [s].  Returns a :class:`FrozenSolution`.
+    """Equation 2.1 (``variable="V"``) or 2.2 (``"theta"``) alone, the other variable held
+    at ``frozen`` [rad or m/s], from ``initial`` [m/s or rad] to ``t_end`` [s]: the report's
+    §3.1.  MODEL's right-hand side with the other rows zero, flown by the same driver
+    (Euler, step ``dt`` [s]) or, for ``dt=None``, by DOP853 sampled every second.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     variable = _check_choice("variable", variable, ("V", "theta"))
@@ -934,13 +889,11 @@ class Peaks(NamedTuple):
 
 
 def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
-    """Local maxima of V(t) of a single flight, on the step grid or refined below the step.
+    """Local maxima of V(t) of a single flight: :class:`Peaks` (t [s], V [m/s]).
 
-    A sample is a peak when it is larger than the one before and not smaller than
-    the one after (a flat top counts once).  ``refine=False`` returns the samples
-    (what the report printed); else the vertex of the parabola through the peak
-    and its neighbours, or for the reference the root of dV/dt on its dense output.
-    Returns :class:`Peaks` (t [s], V [m/s]) in time order.
+    A peak is larger than the sample before and not smaller than the one after (a flat
+    top counts once).  ``refine`` moves it to the vertex of the parabola through it and
+    its neighbours, or, for the reference, to the root of dV/dt on its dense output.
     """
     flight = _check_single("flight", flight)
     _check_type("refine", refine, bool, "True or False")
@@ -1127,11 +1080,9 @@ class SpeedPolar(NamedTuple):
 
 @dataclasses.dataclass(frozen=True)
 class Sailplane:
-    """A glider described physically: drag polar, mass [kg], gravity [m/s**2], air
-    density ``rho`` [kg/m**3] and wing area [m**2].
-
-    Holding a trim -- a fixed c_L, i.e. a fixed angle of attack, so constant
-    during a flight -- makes it the report's model with C = 1/2 rho S c (:meth:`glider`).
+    """A glider described physically: a drag polar, mass [kg], gravity [m/s**2], air density
+    ``rho`` [kg/m**3] and wing area [m**2].  At a trim -- a fixed c_L, so constant during a
+    flight -- it is the report's model with C = 1/2 rho S c (:meth:`glider`).
     """
 
     polar: DragPolar
@@ -1142,13 +1093,11 @@ class Sailplane:
 
     def __post_init__(self) -> None:
         _check_type("polar", self.polar, DragPolar, "a gh.DragPolar")
-        low, high = PARAMETER_RANGE
-        for name, unit, bounds in (("m", "kg", (low, high)), ("g", "m/s**2", (low, high)),
-                                   ("rho", "kg/m**3", (0.0, 1e3)), ("wing_area", "m**2", (0.0, 1e6))):
-            value = _check_range(name, getattr(self, name), unit, above=0.0, at_most=bounds[1])
-            if value < bounds[0]:
-                raise ValueError(f"{name} must be in [{bounds[0]:g}, {bounds[1]:g}] {unit}; "
-                                 f"got {value:g}")
+        checked = Glider(m=self.m, g=self.g)  # m and g within the glider's ranges
+        for name, value in (("m", checked.m), ("g", checked.g),
+                            ("rho", _check_range("rho", self.rho, "kg/m**3", above=0, at_most=1e3)),
+                            ("wing_area", _check_range("wing_area", self.wing_area, "m**2",
+                                                       above=0.0, at_most=1e6))):
             object.__setattr__(self, name, value)
 
     def glider(self, CL: float) -> Glider:
@@ -1191,12 +1140,9 @@ class Touchdown(NamedTuple):
 
 
 def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
-    """The first crossing of the height ``ground`` [m] from above, interpolated -- never the last sample.
-
-    For the reference, the root of y(t) on its dense output; for a fixed-step
-    flight, linear interpolation between the samples around it (exact for a
-    straight glide).  A ValueError when the flight starts below the ground or
-    does not reach it.
+    """The first crossing of the height ``ground`` [m] from above, interpolated (never the
+    last sample): the root of y(t) on the reference's dense output, or linear between
+    the two samples around it (exact for a straight glide).
     """
     flight = _check_single("flight", flight)
     ground = _check_real("ground", ground, "m")
@@ -1252,13 +1198,10 @@ def _printed_tolerance(printed: str) -> float:
 
 @dataclasses.dataclass
 class Claim:
-    """One numeric claim of the report and what we computed for it.
-
-    Attributes: ``id``, ``section``, ``claim``, ``unit``; ``report``, the value as
-    printed (None when this run's parameters are not the report's); ``reproduced``,
-    ours by the report's method; ``reference``, the converged value; ``verdict``,
-    one of :data:`VERDICTS`; ``difference`` = reproduced - report [unit];
-    ``tolerance``, the agreement asked [unit]; ``note``.
+    """One claim of the report: ``id``, ``section``, ``claim``, ``unit``, the printed ``report``,
+    ours by the report's method (``reproduced``), the converged ``reference``, the
+    ``verdict`` (one of :data:`VERDICTS`), ``difference`` = reproduced - report,
+    ``tolerance`` [unit] and a ``note``.
     """
 
     id: str
@@ -1304,24 +1247,13 @@ class Ledger:
             note: str = "", applies: bool | None = None) -> None:
         """Add a claim; the verdict is computed here.
 
-        Parameters
-        ----------
-        id, section, claim, unit : str
-        report : str or None
-            The printed value as a string (so its precision is known); None gives "n/a".
-        reproduced, reference : float or None
-            Ours by the report's method, and the converged value [unit].
-        tol : float, optional
-            Agreement asked [unit], > 0; by default half a unit in the last printed digit.
-        bound : bool, optional
-            The report's value is an upper bound ("within 0.1 m/s").
-        consistent : bool, optional
-            False when the report contradicts itself on this claim.
-        note : str, optional
-            One line; the converged value's deviation from the report is appended.
-        applies : bool, optional
-            Whether the printed value applies to this run (default: the ledger's
-            comparison of the parameters), for a claim that rests on fewer of them.
+        ``report`` is the printed value as a string (its precision is known), None for
+        "n/a"; ``reproduced`` ours by the report's method and ``reference`` the converged
+        value [unit]; ``tol`` [unit, > 0] the agreement asked (default: half a unit in the
+        last printed digit); ``bound``: the report's value is an upper bound; ``consistent``:
+        False when the report contradicts itself; ``note`` one line (the converged value's
+        deviation is appended); ``applies`` overrides the ledger's parameter comparison for
+        a claim that rests on fewer parameters.
         """
         for name, text in (("id", id), ("section", section), ("claim", claim), ("unit", unit),
                            ("note", note)):
@@ -1375,49 +1307,37 @@ class Ledger:
         path = BUILD / "ledger" / f"{self.notebook}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
         rows = [dataclasses.asdict(r) for r in self.rows]
-        path.write_text(json.dumps(rows, indent=1, ensure_ascii=False, allow_nan=False) + "\n", encoding="utf-8")
+        text = json.dumps(rows, indent=1, ensure_ascii=False, allow_nan=False)
+        path.write_text(text + "\n", encoding="utf-8")
         return path
+
+    HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
+              "verdict", "note")
 
     def _cells(self) -> list[list[str]]:
         def number(x: float | None, like: str | None) -> str:
             if x is None:
                 return "-"
-            if like is not None and "e" not in like.lower():
-                decimals = len(like.split(".")[1]) if "." in like else 0
-                return f"{x:.{decimals + 2}f}"
-            return f"{x:.6g}"
+            if like is None or "e" in like.lower():
+                return f"{x:.6g}"
+            return f"{x:.{len(like.split('.')[1]) + 2 if '.' in like else 2}f}"
 
-        cells = []
-        for r in self.rows:
-            cells.append([r.id, r.section, r.claim, r.unit, r.report or "n/a",
-                          number(r.reproduced, r.report), number(r.reference, r.report),
-                          r.verdict_text, r.note])
-        return cells
-
-    HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)",
-              "converged", "verdict", "note")
+        return [[r.id, r.section, r.claim, r.unit, r.report or "n/a", number(r.reproduced, r.report),
+                 number(r.reference, r.report), r.verdict_text, r.note] for r in self.rows]
 
     def __repr__(self) -> str:
         counts = ", ".join(f"{n} {v}" for v, n in self.counts().items() if n)
         lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({counts})"]
         for row in self._cells():
-            lines.append(" | ".join(row[:8]))
-            if row[8]:
-                lines.append("    " + row[8])
+            lines += [" | ".join(row[:8])] + (["    " + row[8]] if row[8] else [])
         return "\n".join(lines)
 
     def _repr_markdown_(self) -> str:
-        def esc(text: str) -> str:
-            return text.replace("|", "\\|")
-
         lines = ["| " + " | ".join(self.HEADER) + " |", "|" + "---|" * len(self.HEADER)]
         for row in self._cells():
-            if not row[7].startswith("reproduced"):
-                row[7] = f"**{row[7]}**"
-            lines.append("| " + " | ".join(esc(c) for c in row) + " |")
+            row[7] = row[7] if row[7].startswith("reproduced") else f"**{row[7]}**"
+            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in row) + " |")
         return "\n".join(lines)
-
-
 
 
 # 7. Plots, figures and explorers.
@@ -1539,13 +1459,9 @@ def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
 def plot_direction_field(glider: Glider, V_range: tuple[float, float] = (10.0, 40.0),
                          theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
                          ax: plt.Axes | None = None, resolution: int = 200) -> plt.Axes:
-    """Signs of dV/dt and dtheta/dt over a window of the (V, theta) plane, with nullclines.
-
-    Shading marks the four sign combinations; the solid line is dV/dt = 0, the
-    dashed one dtheta/dt = 0; arrows show the direction (not to scale); a star
-    marks the steady glide when it is in the window.  ``V_range`` [m/s] and
-    ``theta_range`` [rad] are (low, high); ``resolution`` points per axis.
-    Returns the Axes.
+    """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s] x ``theta_range`` [rad]: shading
+    for the four sign pairs, dV/dt = 0 solid, dtheta/dt = 0 dashed, arrows for the
+    direction (not to scale), a star at the steady glide.  Returns the Axes.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     V_range = _check_window("V_range", V_range, "m/s", positive=True)
