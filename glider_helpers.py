@@ -294,11 +294,9 @@ def _check_name(name: str, value: Any) -> str:
     return value
 
 
-# ==========================================================================
 # 3. Flights.
 #    The glider's parameters, the two integrators, the one fixed-step driver and
 #    the converged reference; the slopes come from section 1's lambdified model.
-# ==========================================================================
 @dataclasses.dataclass(frozen=True)
 class Glider:
     """Mass m [kg], gravity g [m/s**2] and lumped coefficients CD, CL [kg/m] of one glider.
@@ -626,17 +624,14 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     method = _check_choice("method", method, METHODS)
-    starts = [_check_initial("V0", V0, "m/s", positive=True),
-              _check_initial("theta0", theta0, "rad", positive=False),
-              _check_initial("x0", x0, "m", positive=False),
-              _check_initial("y0", y0, "m", positive=False)]
+    starts = [_check_initial(name, value, unit, positive=name == "V0") for name, value, unit in
+              (("V0", V0, "m/s"), ("theta0", theta0, "rad"), ("x0", x0, "m"), ("y0", y0, "m"))]
     try:
         starts = np.broadcast_arrays(*starts)
     except ValueError:
         raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
                          f"got lengths {[np.size(a) for a in starts]}") from None
-    batch = starts[0].ndim == 1
-    width = starts[0].size
+    batch, width = starts[0].ndim == 1, starts[0].size
     t_end, dt, n = _plan(t_end, dt, width)
     if sample_every is None:
         every = max(n, 1)
@@ -649,7 +644,6 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
     # step of a batch works with ~400 bytes per flight.
     kept = 240 if not batch else 80 * width + 600
     _plan(t_end, dt, width, sample_bytes=kept, every=every, working=400 * width)
-    common = dict(glider=glider, t_end=t_end, dt=dt, method=method, sample_every=sample_every)
     evaluations = EVALUATIONS_PER_STEP[method]
     if not batch:
         start = tuple(float(a) for a in starts)
@@ -657,32 +651,25 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
         steps, rows, (done, code, V_bad) = _drive(method, slope, start, dt, n, every)
         arrays = np.fromiter(itertools.chain.from_iterable(rows), float,
                              count=4 * len(rows)).reshape(-1, 4).T
-        return Flight(
-            steps * dt, *arrays, status=STATUSES[code],
-            message=_stop_message(code, method, done * dt, dt, V_bad, t_end),
-            V0=start[0], theta0=start[1], x0=start[2], y0=start[3], steps=done,
-            rhs_evaluations=done * evaluations, final=arrays[:, -1].copy(), **common)
+        return Flight(steps * dt, *arrays, STATUSES[code],
+                      _stop_message(code, method, done * dt, dt, V_bad, t_end), glider, *start[:2],
+                      t_end, dt, method, *start[2:], sample_every, done, done * evaluations,
+                      final=arrays[:, -1].copy())
     start = tuple(a.astype(float) for a in starts)
     with np.errstate(all="ignore"):
         steps, rows, (done, code, V_bad, final) = _drive(
             method, _slope(glider, "batch"), start, dt, n, every, batch=True)
-    stored = steps
     data = np.array(rows).transpose(1, 0, 2)  # (quantity, sample, flight)
     mask = np.ma.nomask
     if (code != 0).any():
-        mask = stored[:, None] > done[None, :]
+        mask = steps[:, None] > done[None, :]
         data = np.where(mask[None], np.array(final)[:, None, :], data)
     messages = [_stop_message(int(c), method, int(s) * dt, dt, float(v), t_end)
                 for c, s, v in zip(code, done, V_bad, strict=True)]
-    return Flight(
-        stored * dt, *(np.ma.MaskedArray(a, mask=mask) for a in data),
-        status=np.asarray(STATUSES)[code], message=messages,
-        V0=start[0].copy(), theta0=start[1].copy(), x0=start[2].copy(), y0=start[3].copy(),
-        steps=done, rhs_evaluations=n * evaluations, final=np.array(final), **common)
-
-
-class _Stopped(Exception):
-    """Raised by the reference right-hand side: the solver asked for a state outside the model."""
+    return Flight(steps * dt, *(np.ma.MaskedArray(a, mask=mask) for a in data),
+                  np.asarray(STATUSES)[code], messages, glider, *(a.copy() for a in start[:2]),
+                  t_end, dt, method, *(a.copy() for a in start[2:]), sample_every, done,
+                  n * evaluations, final=np.array(final))
 
 
 def _solve(slope: Callable[..., Any], start: list[float], t_final: float,
@@ -697,10 +684,7 @@ def _solve(slope: Callable[..., Any], start: list[float], t_final: float,
                 f"t_end = {t_final:g} s needs more than {MAX_REFERENCE_EVALUATIONS:.3g} "
                 "right-hand-side evaluations at these tolerances: use a shorter t_end or looser "
                 "rtol/atol")
-        try:
-            return slope(*(float(c) for c in u))
-        except _LeftModel as left:
-            raise _Stopped(STATUSES[left.status]) from None
+        return slope(*(float(c) for c in u))  # raises _LeftModel outside the model
 
     def speed(_t: float, u: np.ndarray) -> float:
         return float(u[0])
@@ -738,8 +722,8 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
                   t_end=t_end, dt=None, method="dop853", sample_every=None)
     try:
         sol = _solve(_slope(glider, "solver"), start, t_final, t_eval, rtol, atol)
-    except _Stopped as stopped:
-        status = str(stopped)
+    except _LeftModel as left:
+        status = STATUSES[left.status]
         return Flight(np.zeros(1), *np.array(start)[:, None], status=status, final=np.array(start),
                       message=f"the solver asked for a state outside the model ({status}); the "
                               "arrays hold the start only", **common)
@@ -803,11 +787,9 @@ def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float
     return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)
 
 
-# ==========================================================================
 # 4. Analysis.
 #    Slopes, equilibrium, Jacobian and eigenvalues from the model; peaks, periods
 #    and errors of flights from section 3.
-# ==========================================================================
 def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
     """The slopes of equations 2.1-2.4 at speed ``V`` [m/s, > 0] and angle ``theta`` [rad]
     (numbers or arrays): ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt, dy/dt [m/s])``.
@@ -996,11 +978,9 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
             for k, name in enumerate(("V", "theta", "x", "y"))}
 
 
-# ==========================================================================
 # 5. Refinement (the report's Chapter 6).
 #    Dimensionless coefficients, a drag polar, a trimmed sailplane and touchdown;
 #    uses the glider and equilibrium of sections 3 and 4.
-# ==========================================================================
 #: Sea-level air density of the ISA [kg/m**3].
 RHO_SEA_LEVEL = 1.225
 
