@@ -582,10 +582,10 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
             "step; use a smaller dt.")
 
 
-def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, every: int = 1,
-          working: int = 0) -> tuple[float, float, int]:
-    """Check t_end and dt; refuse work or memory (bytes per kept step, working bytes) over the
-    limits.  Returns ``(t_end, dt, n = round(t_end / dt))``.
+def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, working: int = 0,
+          sample_every: Any = 1) -> tuple[float, float, int, int]:
+    """Check t_end, dt and sample_every; refuse work or memory (bytes per kept step, working
+    bytes) over the limits.  Returns ``(t_end, dt, n = round(t_end / dt), every)``.
     """
     t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e9)
     dt = _check_range("dt", dt, "s", above=0.0)
@@ -598,13 +598,19 @@ def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, every: int
             f"beyond the limit of {MAX_FLIGHT_STEPS:.3g} (minutes of work): use a larger dt, a "
             "shorter t_end or fewer flights")
     n = round(t_end / dt)
+    if sample_every is None:
+        every = max(n, 1)
+    else:
+        every = int(_check_range("sample_every", sample_every, "steps", at_least=1))
+        if every != sample_every:
+            raise ValueError(f"sample_every must be a whole number of steps; got {sample_every!r}")
     needed = (n // every + 2) * sample_bytes + working
     if needed > MAX_MEMORY_BYTES:
         raise ValueError(
             f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
             f"(limit {MAX_MEMORY_BYTES / 2**30:.0f} GiB): use a larger dt, fewer flights, or "
             "sample_every=k to keep every k-th step (None: the final state only)")
-    return t_end, dt, n
+    return t_end, dt, n, every
 
 
 def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
@@ -632,18 +638,11 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
         raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
                          f"got lengths {[np.size(a) for a in starts]}") from None
     batch, width = starts[0].ndim == 1, starts[0].size
-    t_end, dt, n = _plan(t_end, dt, width)
-    if sample_every is None:
-        every = max(n, 1)
-    else:
-        every = int(_check_range("sample_every", sample_every, "steps", at_least=1))
-        if every != sample_every:
-            raise ValueError(f"sample_every must be a whole number of steps; got {sample_every!r}")
     # Measured with tracemalloc: a kept state costs ~234 bytes for one flight (a tuple of
     # floats, its list slot, its row of the arrays), ~74 per flight in a batch; an RK4
     # step of a batch works with ~400 bytes per flight.
     kept = 240 if not batch else 80 * width + 600
-    _plan(t_end, dt, width, sample_bytes=kept, every=every, working=400 * width)
+    t_end, dt, n, every = _plan(t_end, dt, width, kept, 400 * width, sample_every)
     evaluations = EVALUATIONS_PER_STEP[method]
     if not batch:
         start = tuple(float(a) for a in starts)
@@ -715,7 +714,7 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
     t_end = _check_range("t_end", t_end, "s", above=0.0)
     t_eval, t_final = None, t_end
     if dt is not None:
-        _, dt, n = _plan(t_end, dt, sample_bytes=5 * 8)
+        _, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 8)
         t_eval = np.arange(n + 1) * dt
         t_final = float(t_eval[-1])
     common = dict(glider=glider, V0=start[0], theta0=start[1], x0=start[2], y0=start[3],
@@ -781,7 +780,7 @@ def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float
             return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0),
                                   "zero_speed", f"speed reaches zero at t = {t_zero:.6g} s")
         return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
-    t_end, dt, n = _plan(t_end, dt, sample_bytes=5 * 16)
+    t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
     steps, rows, (done, code, V_bad) = _drive("euler", _slope(glider, "euler", variable), (V, theta, 0.0, 0.0), dt, n, 1)
     message = _stop_message(code, "euler", done * dt, dt, V_bad, t_end)
     return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)

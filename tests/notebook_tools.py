@@ -141,11 +141,16 @@ def probe_environment() -> dict[str, str]:
     return {"GLIDER_ROUNDOFF_PROBE": "1", "NPY_DISABLE_CPU_FEATURES": simd_features_to_disable()}
 
 
+def nbval_build(probe: bool) -> Path:
+    """Where an nbval run's notebooks write their ledgers and figures."""
+    return BUILD / ("probe" if probe else "nbval")
+
+
 def nbval(paths: list[str], probe: bool = False, extra: list[str] | None = None,
           cwd: Path = ROOT) -> subprocess.CompletedProcess:
     """Run pytest --nbval over stored notebooks (strict: every output compared)."""
-    env = {**os.environ, "GLIDER_BATCH": "1", **(probe_environment() if probe else {})}
-    env["GLIDER_BUILD"] = str(BUILD / ("probe" if probe else "nbval"))
+    env = {**os.environ, "GLIDER_BATCH": "1", **(probe_environment() if probe else {}),
+           "GLIDER_BUILD": str(nbval_build(probe))}
     # One worker per core; loadscope keeps the cells of a notebook together, in order.
     workers = ["-n", str(min(len(paths), os.cpu_count() or 1)), "--dist", "loadscope"]
     command = [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env",
@@ -160,7 +165,7 @@ def command_nbval(words: list[str]) -> int:
     paths = [w for w in words if w != "--probe"]
     if probe:
         print(f"round-off probe: {shlex.join(f'{k}={v}' for k, v in probe_environment().items())}")
-    build = BUILD / ("probe" if probe else "nbval")
+    build = nbval_build(probe)
     shutil.rmtree(build / "ledger", ignore_errors=True)
     if nbval(paths, probe=probe).returncode:
         return 1
