@@ -24,6 +24,11 @@ that names the parameter and the accepted range; a flight that leaves the
 model (its speed would reach zero, or its state stops being finite) ends
 with a status and a message, never with NaN, inf or a warning.
 
+Every verdict of the reproduction ledger follows one precision rule
+(:data:`PRECISION_RULE`): a printed value agrees when ours is within half a unit of
+its last printed digit; an "about N" within half a unit of the last significant
+digit of N; a bound or a range as stated.
+
 The module reads top to bottom: the model (sympy) -> input checks ->
 flights (steps, driver, reference) -> analysis -> refinement (drag polar,
 sailplane, touchdown) -> reproduction ledger -> plots.
@@ -53,9 +58,9 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
-    "BUILD", "MODEL", "RHO_SEA_LEVEL", "DragPolar", "Flight", "Glider", "Ledger", "Sailplane",
-    "damping_ratio", "eigenvalues", "equilibrium", "euler_step", "explore", "frozen_equation",
-    "halve_until", "jacobian", "lumped", "max_errors", "observed_order", "oscillation_period",
+    "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar", "Flight", "Glider", "Ledger", "Sailplane",
+    "agreement", "damping_ratio", "eigenvalues", "equilibrium", "euler_step", "explore", "frozen_equation",
+    "halve_until", "jacobian", "lumped", "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
     "phugoid_period", "plot_direction_field", "plot_phase", "plot_time_series",
     "plot_trajectory", "printed", "reference", "rhs", "rk4_step", "save_figure", "simulate",
     "touchdown", "use_style", "velocity_peaks", "wrap_angle",
@@ -1157,30 +1162,79 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
 #: an interactive session never writes over the report's files.
 BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build" / "lab")
 
-VERDICTS = ("reproduced", "differs", "report inconsistent", "n/a")
+#: A verdict, given twice per claim: for ours by the report's method, and for the model
+#: (the converged solution).  "differs — explained" needs a computation that reproduces
+#: the printed value and says why; "differs — unexplained" lists what was ruled out.
+VERDICTS = ("reproduced", "differs — explained", "differs — unexplained", "report inconsistent",
+            "n/a")
+#: The one precision rule of every verdict, printed above every reproduction table.
+PRECISION_RULE = (
+    "A printed value agrees when ours is within half a unit of its last printed digit "
+    "(50.83: ± 0.005); an 'about N' within half a unit of the last significant digit of N "
+    "(about 900: ± 50); a bound ('<= 0.1') or a range ('36–38.5') as stated. Both numbers are "
+    "shown to the digits the report prints.")
+_NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
 
-def _number_or_text(text: str) -> Any:
-    try:
-        return float(text)
-    except ValueError:
-        return text
+class Agreement(NamedTuple):
+    """What a printed value asks of ours: ``low <= ours <= high`` [unit], the rule in words,
+    the value it is measured from [unit] and the decimals to print ours with."""
+
+    low: float
+    high: float
+    rule: str
+    centre: float
+    decimals: int
 
 
-def _printed_tolerance(printed: str) -> float:
-    """Half a unit in the last digit of a printed number, e.g. "50.83" -> 0.005."""
-    mantissa = printed.lower().split("e")[0]
-    decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
-    exponent = int(printed.lower().split("e")[1]) if "e" in printed.lower() else 0
-    return 0.5 * 10.0 ** (exponent - decimals)
+def agreement(report: str) -> Agreement:
+    """The precision rule (:data:`PRECISION_RULE`) applied to a value as the report prints it:
+    ``"50.83"``, ``"about 900"``, ``"<= 0.1"`` or ``"36–38.5"``.
+    """
+    _check_type("report", report, str, "the printed value as a string, e.g. '50.83'")
+    if match := re.fullmatch(rf"({_NUMBER})–({_NUMBER})", report):
+        low, high = sorted(float(v) for v in match.groups())
+        decimals = max(_decimals(v)[0] for v in match.groups())
+        return Agreement(low, high, f"range {report}", 0.5 * (low + high), decimals)
+    match = re.fullmatch(rf"(about |<= )?({_NUMBER})", report)
+    if match is None:
+        raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
+                         f"range 'A–B'; got {report!r}")
+    kind, number = match.groups()
+    value = float(number)
+    decimals, power = _decimals(number)
+    if kind == "<= ":
+        return Agreement(-math.inf, value, f"bound <= {number}", value, decimals)
+    if kind == "about " and power >= 0:  # trailing zeros of "about 900" are not significant
+        digits = number.lstrip("+-").split(".")[0].lower().split("e")[0]
+        power += len(digits) - len(digits.rstrip("0")) if digits.rstrip("0") else 0
+    half = 0.5 * 10.0**power * (1 + 1e-9)  # the slack keeps an exact half unit inside
+    return Agreement(value - half, value + half, f"{kind or ''}± {0.5 * 10.0**power:g}",
+                     value, decimals)
+
+
+def _shown(value: float | None, limits: Agreement | None) -> str:
+    if value is None:
+        return "-"
+    if limits is None or not math.isfinite(limits.low):  # a bound: three digits
+        return f"{value:.3g}"
+    return f"{value:.{limits.decimals}f}"
+
+
+def _decimals(number: str) -> tuple[int, int]:
+    """(decimals to print in fixed notation, power of ten of the last printed digit)."""
+    mantissa, _, exponent = number.lower().partition("e")
+    after = len(mantissa.split(".")[1]) if "." in mantissa else 0
+    power = int(exponent or 0) - after
+    return max(-power, 0), power
 
 
 @dataclasses.dataclass
 class Claim:
-    """One claim of the report: ``id``, ``section``, ``claim``, ``unit``, the printed ``report``,
-    ours by the report's method (``reproduced``), the converged ``reference``, the
-    ``verdict`` (one of :data:`VERDICTS`), ``difference`` = reproduced - report,
-    ``tolerance`` [unit] and a ``note``.
+    """One claim of the report and its two verdicts: ``id``, ``section``, ``claim``, ``unit``,
+    the printed ``report``, the ``rule`` it is held to, ``method`` (ours by the report's
+    method) and ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from
+    :data:`VERDICTS`), their ``cause``, a ``question`` the report leaves open, a ``note``.
     """
 
     id: str
@@ -1188,98 +1242,124 @@ class Claim:
     claim: str
     unit: str
     report: str | None
-    reproduced: float | None
-    reference: float | None
-    verdict: str
-    difference: float | None
-    tolerance: float | None
-    note: str
+    rule: str
+    method: float | None
+    converged: float | None
+    method_verdict: str
+    model_verdict: str
+    cause: str = ""
+    question: str = ""
+    note: str = ""
 
     def __post_init__(self) -> None:
-        _check_choice("verdict", self.verdict, VERDICTS)
+        _check_choice("method_verdict", self.method_verdict, VERDICTS)
+        _check_choice("model_verdict", self.model_verdict, VERDICTS)
 
-    @property
-    def verdict_text(self) -> str:
-        """The verdict with the size of a difference, e.g. ``"differs (+165 m)"``."""
-        if self.verdict == "differs" and self.difference is not None:
-            return f"differs ({self.difference:+.3g} {self.unit})".replace(" )", ")")
-        return self.verdict
+    def shown(self, value: float | None) -> str:
+        """``value`` [unit] to the digits the report prints ("-" when there is none)."""
+        return _shown(value, agreement(self.report) if self.report else None)
+
+    def verdict_text(self, which: str) -> str:
+        """``which`` ("method" or "model") verdict with how far off ours is, e.g.
+        ``"differs — explained (+165 m)"``."""
+        verdict, value = ((self.method_verdict, self.method) if which == "method"
+                          else (self.model_verdict, self.converged))
+        if not verdict.startswith("differs") or value is None or self.report is None:
+            return verdict
+        limits = agreement(self.report)
+        off = value - (limits.centre if math.isfinite(limits.low) and limits.rule[0] != "r"
+                       else min(max(value, limits.low), limits.high))
+        return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
 
 
 class Ledger:
     """The reproduction table of one notebook, shown and saved (``<BUILD>/ledger/<notebook>.json``).
 
     ``parameters`` (the notebook's parameters cell, by name) are compared once with
-    ``report_parameters`` (the values the report used): when they differ, the
-    report's printed values do not apply and every claim gets the verdict "n/a".
+    ``report_parameters`` (the values the report used): when they differ, the report's
+    printed values do not apply and every claim gets "n/a".  ``method`` names the report's
+    method in the causes ("Euler at dt = 1/64 s").  Every verdict follows one rule,
+    :data:`PRECISION_RULE`.
     """
 
     def __init__(self, notebook: str, parameters: dict | None = None,
-                 report_parameters: dict | None = None) -> None:
+                 report_parameters: dict | None = None, method: str = "the report's method") -> None:
         self.notebook = _check_name("notebook", notebook)
         self.report_case = parameters == report_parameters
+        self.method = _check_type("method", method, str, "a string")
         self.rows: list[Claim] = []
 
     def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
-            reproduced: float | None, reference: float | None = None, *,
-            tol: float | None = None, bound: bool = False, consistent: bool = True,
+            method: float | None, converged: float | None = None, *,
+            explained: tuple[float, str] | None = None, ruled_out: str = "",
+            inconsistent: str = "", about_method: bool = False, question: str = "",
             note: str = "", applies: bool | None = None) -> None:
-        """Add a claim; the verdict is computed here.
+        """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
 
-        ``report`` is the printed value as a string (its precision is known), None for
-        "n/a"; ``reproduced`` ours by the report's method and ``reference`` the converged
-        value [unit]; ``tol`` [unit, > 0] the agreement asked (default: half a unit in the
-        last printed digit); ``bound``: the report's value is an upper bound; ``consistent``:
-        False when the report contradicts itself; ``note`` one line (the converged value's
-        deviation is appended); ``applies`` overrides the ledger's parameter comparison for
-        a claim that rests on fewer parameters.
+        ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
+        for "n/a".  ``method``: ours by the report's method; ``converged``: the model's
+        converged value [unit].  ``explained=(value, cause)``: a computation that reproduces
+        the printed value and what it did differently; it is checked like ``method``, and a
+        difference it reproduces is "differs — explained".  ``ruled_out``: what was tried
+        when it stays unexplained.  ``inconsistent``: where the report contradicts itself.
+        ``about_method``: the claim is about the method (a step size), so the model verdict
+        is "n/a".  ``applies`` overrides the parameter comparison for a claim that rests on
+        fewer parameters.
         """
-        for name, text in (("id", id), ("section", section), ("claim", claim), ("unit", unit),
-                           ("note", note)):
+        texts = dict(id=id, section=section, claim=claim, unit=unit, ruled_out=ruled_out,
+                     inconsistent=inconsistent, question=question, note=note)
+        for name, text in texts.items():
             _check_type(name, text, str, "a string")
-        if report is not None:
-            _check_type("report", report, str, "the printed value as a string, e.g. '50.83', or None")
-            _check_real("report", _number_or_text(report), "as printed")
-        reproduced, reference = (None if v is None else _check_real(name, v) for name, v in
-                                 (("reproduced", reproduced), ("reference", reference)))
-        if tol is not None:
-            tol = _check_range("tol", tol, unit, above=0.0)
-        for name, flag in (("bound", bound), ("consistent", consistent)):
-            _check_type(name, flag, bool, "True or False")
+        limits = None if report is None else agreement(report)
+        method, converged = (None if v is None else _check_real(name, v) for name, v in
+                             (("method", method), ("converged", converged)))
+        if explained is not None:
+            if not (isinstance(explained, tuple) and len(explained) == 2):
+                raise ValueError(f"explained must be a pair (value, cause); got {_describe(explained)}")
+            explained = (_check_real("explained", explained[0], "its value"),
+                         _check_type("explained", explained[1], str, "(value, cause as a string)"))
+        _check_type("about_method", about_method, bool, "True or False")
         if not (self.report_case if applies is None else _check_type("applies", applies, bool,
                                                                      "True, False or None")):
-            report = None
-        difference = tolerance = None
-        if report is None:
-            verdict = "n/a"
+            limits, report = None, None
+
+        def agrees(value: float | None) -> bool:
+            return value is not None and limits.low <= value <= limits.high
+
+        if limits is None:
+            verdicts, cause = ("n/a", "n/a"), "the run does not use the report's parameters"
+        elif inconsistent:
+            verdicts, cause = ("report inconsistent",) * 2, inconsistent
         else:
-            value = float(report)
-            tolerance = _printed_tolerance(report) if tol is None else float(tol)
-            if reproduced is not None:
-                difference = float(reproduced) - value
-            if not consistent:
-                verdict = "report inconsistent"
-            elif difference is None:
-                verdict = "n/a"
-            elif bound:
-                verdict = "reproduced" if float(reproduced) <= value else "differs"
-            elif abs(difference) <= tolerance * (1 + 1e-9):
-                verdict = "reproduced"
-            else:
-                verdict = "differs"
-            if reference is not None and not bound:
-                off = float(reference) - value
-                within = "within" if abs(off) <= tolerance * (1 + 1e-9) else "outside"
-                note = f"{note}; converged - report = {off:+.4g} {unit} ({within} ±{tolerance:.2g})"
-        row = Claim(id, section, claim, unit, report,
-                    None if reproduced is None else float(reproduced),
-                    None if reference is None else float(reference),
-                    verdict, difference, tolerance, note.lstrip("; "))
+            verdicts, causes = [], []
+            for value, is_method in ((method, True), (converged, False)):
+                if value is None or (about_method and not is_method):
+                    verdicts.append("n/a")
+                    if about_method and not is_method:
+                        causes.append("model: n/a, a claim about the method (its step)")
+                elif agrees(value):
+                    verdicts.append("reproduced")
+                elif not is_method and agrees(method):
+                    verdicts.append("differs — explained")
+                    causes.append(f"an artefact of {self.method}: that method gives the printed "
+                                  "value, the converged solution does not")
+                elif explained is not None and agrees(explained[0]):
+                    verdicts.append("differs — explained")
+                    causes.append(f"{explained[1]}: gives {_shown(explained[0], limits)} {unit}")
+                else:
+                    verdicts.append("differs — unexplained")
+                    tried = "" if explained is None else (
+                        f"tried {explained[1]} ({_shown(explained[0], limits)} {unit}); ")
+                    causes.append(f"unexplained; {tried}ruled out: {ruled_out or 'nothing yet'}")
+            cause = "; ".join(dict.fromkeys(causes))
+        row = Claim(id, section, claim, unit, report, limits.rule if limits else "",
+                    method, converged, *verdicts, cause.strip(), question, note)
         self.rows = [r for r in self.rows if r.id != id] + [row]
 
-    def counts(self) -> dict[str, int]:
-        """Number of rows per verdict."""
-        return {v: sum(r.verdict == v for r in self.rows) for v in VERDICTS}
+    def counts(self) -> dict[str, dict[str, int]]:
+        """Number of rows per verdict, for each of the two verdicts."""
+        return {which: {v: sum(getattr(r, f"{which}_verdict") == v for r in self.rows)
+                        for v in VERDICTS} for which in ("method", "model")}
 
     def save(self) -> Path:
         """Write the rows to ``build/ledger/<notebook>.json`` (strict JSON) and return the path."""
@@ -1291,30 +1371,31 @@ class Ledger:
         return path
 
     HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
-              "verdict", "note")
+              "report's method", "model", "cause and note")
 
     def _cells(self) -> list[list[str]]:
-        def number(x: float | None, like: str | None) -> str:
-            if x is None:
-                return "-"
-            if like is None or "e" in like.lower():
-                return f"{x:.6g}"
-            return f"{x:.{len(like.split('.')[1]) + 2 if '.' in like else 2}f}"
+        return [[r.id, r.section, r.claim, r.unit, r.report or "n/a", r.shown(r.method),
+                 r.shown(r.converged), r.verdict_text("method"), r.verdict_text("model"),
+                 "; ".join(filter(None, (r.cause, r.question and f"open: {r.question}", r.note)))]
+                for r in self.rows]
 
-        return [[r.id, r.section, r.claim, r.unit, r.report or "n/a", number(r.reproduced, r.report),
-                 number(r.reference, r.report), r.verdict_text, r.note] for r in self.rows]
+    def _summary(self) -> str:
+        return "; ".join(f"{label}: " + ", ".join(f"{n} {v}" for v, n in counts.items() if n)
+                         for label, counts in zip(("report's method", "model"),
+                                                  self.counts().values(), strict=True))
 
     def __repr__(self) -> str:
-        counts = ", ".join(f"{n} {v}" for v, n in self.counts().items() if n)
-        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({counts})"]
+        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({self._summary()})",
+                 f"Precision rule: {PRECISION_RULE}"]
         for row in self._cells():
-            lines += [" | ".join(row[:8])] + (["    " + row[8]] if row[8] else [])
+            lines += [" | ".join(row[:9])] + (["    " + row[9]] if row[9] else [])
         return "\n".join(lines)
 
     def _repr_markdown_(self) -> str:
-        lines = ["| " + " | ".join(self.HEADER) + " |", "|" + "---|" * len(self.HEADER)]
+        lines = [f"*Precision rule.* {PRECISION_RULE}", "",
+                 "| " + " | ".join(self.HEADER) + " |", "|" + "---|" * len(self.HEADER)]
         for row in self._cells():
-            row[7] = row[7] if row[7].startswith("reproduced") else f"**{row[7]}**"
+            row[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**" for v in row[7:9]]
             lines.append("| " + " | ".join(c.replace("|", "\\|") for c in row) + " |")
         return "\n".join(lines)
 
@@ -1410,6 +1491,20 @@ def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) ->
     ax.set_xlabel(LABELS["x"])
     ax.set_ylabel(LABELS["y"])
     return ax
+
+
+def mark_vertical_exaggeration(ax: plt.Axes) -> float:
+    """Write on a trajectory plot how much its vertical scale is stretched against the
+    horizontal one (metres per inch across over metres per inch up), and return it [-].
+    Call it once the limits are final.
+    """
+    ax = _check_type("ax", ax, plt.Axes, "a matplotlib Axes")
+    width, height = ax.figure.get_size_inches() * ax.get_position().size
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    factor = (abs(x1 - x0) / width) / (abs(y1 - y0) / height)
+    ax.text(0.01, 0.02, f"vertical scale exaggerated {factor:.2g}:1", transform=ax.transAxes,
+            fontsize="small", color="0.3")
+    return factor
 
 
 def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,

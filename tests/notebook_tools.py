@@ -316,7 +316,7 @@ def command_sweep(_words: list[str]) -> int:
         ledger = folder / "ledger" / f"{name}.json"
         if status == "ok" and ledger.exists():
             for claim in json.loads(ledger.read_text(encoding="utf-8")):
-                row[f"{claim['id']} {claim['claim']} ({claim['unit']})"] = claim["reproduced"]
+                row[f"{claim['id']} {claim['claim']} ({claim['unit']})"] = claim["method"]
         rows.append(row)
     columns: list[str] = []
     for row in rows:
@@ -334,23 +334,29 @@ def command_sweep(_words: list[str]) -> int:
 # --------------------------------------------------------------------------
 # Verdicts under review
 # --------------------------------------------------------------------------
+def _pair(method: str, model: str) -> str:
+    """The two verdicts of a claim as one reviewed string, "report's method / model"."""
+    return f"{method} / {model}"
+
+
 def stored_verdicts(notebook: Path) -> dict[str, str]:
-    """Claim id -> verdict, read from the reproduction table stored in a notebook's last cell."""
+    """Claim id -> "method / model" verdicts, from the reproduction table stored in a
+    notebook's last cell."""
     cells = [c for c in nbformat.read(notebook, as_version=4).cells if c.cell_type == "code"]
     text = "".join(o.get("data", {}).get("text/plain", "") for o in cells[-1].outputs)
     verdicts = {}
-    for line in text.splitlines()[1:]:
+    for line in text.splitlines()[2:]:
         if line.startswith("    "):
-            continue  # a row's note
+            continue  # a row's cause and note
         fields = line.split(" | ")
-        verdicts[fields[0]] = fields[7].split(" (")[0]
+        verdicts[fields[0]] = _pair(*(f.split(" (")[0] for f in fields[7:9]))
     return verdicts
 
 
 def ledger_verdicts(ledgers: Path) -> dict[str, dict[str, str]]:
-    """Notebook -> claim id -> verdict, from the JSON ledgers a run wrote."""
-    return {path.stem: {row["id"]: row["verdict"] for row in
-                        json.loads(path.read_text(encoding="utf-8"))}
+    """Notebook -> claim id -> "method / model" verdicts, from the JSON ledgers a run wrote."""
+    return {path.stem: {row["id"]: _pair(row["method_verdict"], row["model_verdict"])
+                        for row in json.loads(path.read_text(encoding="utf-8"))}
             for path in sorted(ledgers.glob("*.json"))}
 
 
@@ -389,15 +395,13 @@ body { font-family: system-ui, sans-serif; max-width: 75em; margin: 2em auto; pa
 table { border-collapse: collapse; width: 100%; font-size: 0.9em; margin-bottom: 1.5em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
 th { background: #eee; }
-tr.differs td, tr.report-inconsistent td { background: #fde2e2; }
-tr.n-a td { color: #777; }
+td.differs-unexplained, td.report-inconsistent { background: #fde2e2; }
+td.differs-explained { background: #fff4d6; }
+td.n-a { color: #777; }
+.rule { font-style: italic; }
 .counts span { margin-right: 1.5em; font-weight: bold; }
 code { background: #f4f4f4; padding: 0 0.2em; }
 """
-
-
-def _number(value: object) -> str:
-    return "" if value is None else f"{value:.10g}" if isinstance(value, float) else str(value)
 
 
 def _title(notebook: Path) -> str:
@@ -454,12 +458,42 @@ def pins() -> list[tuple[str, str]]:
             not line.startswith("#")]
 
 
+FINDINGS = (
+    ("The report is right", "the converged solution supports the printed value"),
+    ("The report is wrong, and why", "the model does not give the printed value; the cause"),
+    ("An artefact of Euler at 1/64 s", ("the report's method gives the printed value, the "
+     "converged solution does not")),
+    ("Questions the report leaves open", "what the report does not define or decide"),
+)
+
+
+def finding(row: dict) -> str | None:
+    """Which of FINDINGS a ledger row belongs to (a row with an open question goes there)."""
+    if row.get("question"):
+        return FINDINGS[3][0]
+    method, model = row["method_verdict"], row["model_verdict"]
+    if model == "reproduced" or (model == "n/a" and method == "reproduced"):
+        return FINDINGS[0][0]
+    if model.startswith("differs") and method == "reproduced":
+        return FINDINGS[2][0]
+    if method == model == "n/a":
+        return None
+    return FINDINGS[1][0]
+
+
+def _verdict_cell(claim: gh.Claim, which: str) -> str:
+    verdict = getattr(claim, f"{which}_verdict")
+    css = verdict.replace(" — ", "-").replace(" ", "-").replace("/", "-")
+    return f'<td class="{css}">{html.escape(claim.verdict_text(which))}</td>'
+
+
 def write_index(build: Path) -> None:
     """``build/report/index.html`` and ``build/ledger.csv`` from the ledgers under ``build``."""
     ledgers = sorted((build / "ledger").glob("*.json"))
     chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
     all_rows = [(name, row) for name, rows in chapters for row in rows]
-    counts = {v: sum(row["verdict"] == v for _, row in all_rows) for v in gh.VERDICTS}
+    counts = {which: {v: sum(row[f"{which}_verdict"] == v for _, row in all_rows)
+                      for v in gh.VERDICTS} for which in ("method", "model")}
     out = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
@@ -468,22 +502,39 @@ def write_index(build: Path) -> None:
     ]
     for notebook in sorted(NOTEBOOKS.glob("*.ipynb")):
         out.append(f'<li><a href="{notebook.stem}.html">{html.escape(_title(notebook))}</a></li>')
-    out += ["</ul>", "<h2>Reproduction ledger</h2>", '<p class="counts">']
-    out += [f"<span>{n} {v}</span>" for v, n in counts.items()]
-    out += [f"<span>{len(all_rows)} claims</span></p>"]
+    out += ["</ul>", '<h2 id="conclusions">Conclusions: every finding, sorted</h2>']
+    for title, meaning in FINDINGS:
+        rows = [(name, row) for name, row in all_rows if finding(row) == title]
+        out += [f"<h3>{html.escape(title)} ({len(rows)})</h3>", f"<p>{html.escape(meaning)}.</p>",
+                "<ul>"]
+        for name, row in rows:
+            why = row["question"] or row["cause"] or row["note"]
+            out.append(f'<li><a href="#{name}-{row["id"]}">{html.escape(row["id"])}</a> '
+                       f"({html.escape(name)}, §{html.escape(row['section'])}) "
+                       f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
+                       + "</li>")
+        out.append("</ul>")
+    out += ["<h2>Reproduction ledger</h2>",
+            f'<p class="rule">Precision rule: {html.escape(gh.PRECISION_RULE)}</p>']
+    for which, label in (("method", "report's method"), ("model", "model (converged)")):
+        out += [f'<p class="counts"><span>{html.escape(label)}:</span>']
+        out += [f"<span>{n} {html.escape(v)}</span>" for v, n in counts[which].items()]
+        out += [f"<span>{len(all_rows)} claims</span></p>"]
     header = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
-              "verdict", "note")
+              "report's method", "model", "cause and note")
     for name, rows in chapters:
         out += [f'<h3><a href="{name}.html">{html.escape(name)}</a></h3>', "<table><tr>"]
         out += [f"<th>{html.escape(h)}</th>" for h in header] + ["</tr>"]
         for row in rows:
             claim = gh.Claim(**row)
-            cells = (claim.id, claim.section, claim.claim, claim.unit, claim.report or "n/a",
-                     _number(claim.reproduced), _number(claim.reference), claim.verdict_text,
-                     claim.note)
-            css = row["verdict"].replace(" ", "-").replace("/", "-")
-            out.append(f'<tr class="{css}">' + "".join(f"<td>{html.escape(str(c))}</td>"
-                                                       for c in cells) + "</tr>")
+            text = "; ".join(filter(None, (claim.cause, claim.question and
+                                           f"open: {claim.question}", claim.note)))
+            cells = [claim.id, claim.section, claim.claim, claim.unit, claim.report or "n/a",
+                     claim.shown(claim.method), claim.shown(claim.converged)]
+            out.append(f'<tr id="{name}-{claim.id}">'
+                       + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
+                       + _verdict_cell(claim, "method") + _verdict_cell(claim, "model")
+                       + f"<td>{html.escape(text)}</td></tr>")
         out.append("</table>")
     packages = pins()
     out += ["<h2>Environment</h2>",
@@ -503,14 +554,15 @@ def write_index(build: Path) -> None:
             add_alt_text(page, executed)
     (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
     with (build / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
-        fields = ["notebook", "id", "section", "claim", "unit", "report", "reproduced",
-                  "reference", "verdict", "difference", "tolerance", "note"]
+        fields = ["notebook", "id", "section", "claim", "unit", "report", "rule", "method",
+                  "converged", "method_verdict", "model_verdict", "cause", "question", "note"]
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
         for name, row in all_rows:
             writer.writerow({"notebook": name, **{k: row.get(k) for k in fields[1:]}})
-    print("ledger: " + ", ".join(f"{n} {v}" for v, n in counts.items()) +
-          f" ({len(all_rows)} claims)")
+    for which, label in (("method", "report's method"), ("model", "model")):
+        print(f"ledger, {label}: " + ", ".join(f"{n} {v}" for v, n in counts[which].items()) +
+              f" ({len(all_rows)} claims)")
 
 
 

@@ -23,7 +23,7 @@ BATCH = gh.simulate(G, np.array([30.0, 20.0]), np.array([-0.1, 0.1]), 5.0, 0.25)
 
 
 def ledger_add(**changes):
-    arguments = dict(id="a", section="1", claim="c", unit="m", report="1.0", reproduced=1.0)
+    arguments = dict(id="a", section="1", claim="c", unit="m", report="1.0", method=1.0)
     ledger = gh.Ledger("t")
     ledger.add(**{**arguments, **changes})
     return ledger.rows[-1]
@@ -122,19 +122,23 @@ BAD_INPUTS = [
     ("notebook", lambda: gh.Ledger("")),
     ("notebook", lambda: gh.Ledger(None)),
     ("report", lambda: ledger_add(report=1.0)),
-    ("report", lambda: ledger_add(report="about 100")),
+    ("report", lambda: ledger_add(report="roughly 100")),
     ("report", lambda: ledger_add(report="nan")),
-    ("reproduced", lambda: ledger_add(reproduced=math.nan)),
-    ("reproduced", lambda: ledger_add(reproduced="1.0")),
-    ("reference", lambda: ledger_add(reference=math.inf)),
-    ("tol", lambda: ledger_add(tol=-1.0)),
-    ("tol", lambda: ledger_add(tol=0.0)),
-    ("bound", lambda: ledger_add(bound="yes")),
-    ("consistent", lambda: ledger_add(consistent=None)),
+    ("report", lambda: ledger_add(report="<= ")),
+    ("method", lambda: ledger_add(method=math.nan)),
+    ("method", lambda: ledger_add(method="1.0")),
+    ("converged", lambda: ledger_add(converged=math.inf)),
+    ("explained", lambda: ledger_add(explained=1.0)),
+    ("explained", lambda: ledger_add(explained=(math.nan, "why"))),
+    ("explained", lambda: ledger_add(explained=(1.0, None))),
+    ("inconsistent", lambda: ledger_add(inconsistent=False)),
+    ("about_method", lambda: ledger_add(about_method="yes")),
     ("id", lambda: ledger_add(id=3)),
     ("note", lambda: ledger_add(note=None)),
     ("applies", lambda: ledger_add(applies="yes")),
-    ("verdict", lambda: gh.Claim("a", "1", "c", "m", None, None, None, "fine", None, None, "")),
+    ("method", lambda: gh.Ledger("t", method=None)),
+    ("method_verdict", lambda: gh.Claim("a", "1", "c", "m", None, "", None, None, "fine", "n/a")),
+    ("model_verdict", lambda: gh.Claim("a", "1", "c", "m", None, "", None, None, "n/a", "differs")),
     ("function", lambda: gh.explore(None)),
     ("fig", lambda: gh.save_figure(None, "x")),
     ("name", lambda: gh.save_figure(plt.figure(), "../x")),
@@ -250,7 +254,7 @@ FUZZED = {
     "trim_for_speed": (lambda *a: PLANE.trim_for_speed(a[0]), 1),
     "touchdown": (lambda *a: gh.touchdown(FLIGHT, a[0]), 1),
     "halve_until": (lambda *a: gh.halve_until(lambda dt: dt, *a[:3]), 3),
-    "ledger": (lambda *a: ledger_add(reproduced=a[0], reference=a[1], tol=a[2]), 3),
+    "ledger": (lambda *a: ledger_add(method=a[0], converged=a[1], explained=(a[2], "why")), 3),
 }
 
 

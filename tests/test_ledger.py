@@ -1,4 +1,4 @@
-"""The reproduction ledger: verdicts computed from the values, rows saved as computed."""
+"""The reproduction ledger: one precision rule, two verdicts per claim, causes checked."""
 
 import json
 
@@ -9,50 +9,72 @@ import glider_helpers as gh
 
 def added(*arguments, ledger=None, **keywords):
     """The row that Ledger.add computes."""
-    ledger = gh.Ledger("t") if ledger is None else ledger
+    ledger = gh.Ledger("t", method="Euler") if ledger is None else ledger
     ledger.add(*arguments, **keywords)
     return ledger.rows[-1]
 
 
 @pytest.mark.parametrize(
-    ("printed", "tolerance"),
-    [("50.83", 0.005), ("-0.02702", 5e-6), ("30000", 0.5), ("1.5e3", 50.0), ("23.3", 0.05)],
+    ("printed", "low", "high"),
+    [("50.83", 50.825, 50.835), ("-0.02702", -0.027025, -0.027015), ("30000", 29999.5, 30000.5),
+     ("1.5e3", 1450.0, 1550.0), ("about 23.3", 23.25, 23.35), ("about 900", 850.0, 950.0),
+     ("about 30000", 25000.0, 35000.0), ("about 8", 7.5, 8.5), ("36–38.5", 36.0, 38.5)],
 )
-def test_tolerance_is_half_the_last_printed_digit(printed, tolerance):
-    assert added("a", "1", "c", "u", printed, 0.0).tolerance == pytest.approx(tolerance)
+def test_the_precision_rule(printed, low, high):
+    limits = gh.agreement(printed)
+    assert limits.low == pytest.approx(low, rel=1e-8)
+    assert limits.high == pytest.approx(high, rel=1e-8)
+
+
+def test_a_bound_has_no_lower_end():
+    limits = gh.agreement("<= 0.1")
+    assert limits.low == -float("inf") and limits.high == 0.1
 
 
 @pytest.mark.parametrize(
     ("ours", "verdict"),
-    [(50.834, "reproduced"), (50.8349, "reproduced"), (50.8351, "differs"), (50.82, "differs")],
+    [(50.834, "reproduced"), (50.835, "reproduced"), (50.8351, "differs — unexplained"),
+     (50.82, "differs — unexplained")],
 )
-def test_value_verdicts(ours, verdict):
-    assert added("V", "4.1", "V_eq", "m/s", "50.83", ours).verdict == verdict
+def test_method_verdicts(ours, verdict):
+    assert added("V", "4.1", "V_eq", "m/s", "50.83", ours).method_verdict == verdict
 
 
-def test_difference_is_ours_minus_report():
-    row = added("x", "4.4", "x", "m", "100446.31", 100611.65)
-    assert row.verdict == "differs"
-    assert row.difference == pytest.approx(165.34)
+def test_both_verdicts_and_the_euler_artefact():
+    row = added("P1V", "4.5", "peak", "m/s", "82.9064880", 82.90648801, 82.7511)
+    assert (row.method_verdict, row.model_verdict) == ("reproduced", "differs — explained")
+    assert row.cause.startswith("an artefact of Euler")
+    assert row.verdict_text("model") == "differs — explained (-0.155 m/s)"
 
 
-def test_bound_claims():
-    ledger = gh.Ledger("t")
-    assert added("a", "3.3", "within", "m/s", "0.1", 0.05, bound=True, ledger=ledger).verdict == "reproduced"
-    assert added("b", "3.3", "within", "m/s", "0.1", 1.14, bound=True, ledger=ledger).verdict == "differs"
+def test_an_explanation_counts_only_when_it_reproduces_the_printed_value():
+    right = added("x", "4.4", "x", "m", "100446.31", 100611.65, 100680.39,
+                  explained=(100446.308, "another start"))
+    wrong = added("x", "4.4", "x", "m", "100446.31", 100611.65, 100680.39,
+                  explained=(100450.0, "another start"), ruled_out="the step")
+    assert (right.method_verdict, right.model_verdict) == ("differs — explained",) * 2
+    assert "another start: gives 100446.31 m" in right.cause
+    assert (wrong.method_verdict, wrong.model_verdict) == ("differs — unexplained",) * 2
+    assert "tried another start (100450.00 m)" in wrong.cause
+    assert "ruled out: the step" in wrong.cause
+
+
+def test_bounds_and_claims_about_the_method():
+    within = added("a", "3.3", "within", "m/s", "<= 0.1", 0.05, about_method=True)
+    beyond = added("b", "3.3", "within", "m/s", "<= 0.1", 1.14, about_method=True)
+    assert (within.method_verdict, within.model_verdict) == ("reproduced", "n/a")
+    assert beyond.method_verdict == "differs — unexplained"
+    assert beyond.verdict_text("method") == "differs — unexplained (+1.04 m/s)"
 
 
 def test_inconsistent_and_not_applicable():
     ledger = gh.Ledger("t")
-    assert added("a", "4.7", "starts", "-", "1", 3, consistent=False, ledger=ledger).verdict == \
-        "report inconsistent"
-    assert added("b", "4.4", "x", "m", None, 1.0, ledger=ledger).verdict == "n/a"
-    assert ledger.counts() == {"reproduced": 0, "differs": 0, "report inconsistent": 1, "n/a": 1}
-
-
-def test_reference_deviation_goes_into_the_note():
-    row = added("V", "4.1", "V", "m/s", "50.83", 50.834, 50.9, note="n")
-    assert row.note.startswith("n; converged - report = +0.07 m/s (outside")
+    row = added("a", "4.7", "starts", "-", "1", 3, inconsistent="Table vs code", ledger=ledger)
+    assert (row.method_verdict, row.model_verdict) == ("report inconsistent",) * 2
+    assert row.cause == "Table vs code"
+    assert added("b", "4.4", "x", "m", None, 1.0, ledger=ledger).method_verdict == "n/a"
+    counts = ledger.counts()
+    assert counts["method"]["report inconsistent"] == 1 and counts["method"]["n/a"] == 1
 
 
 def test_adding_an_id_again_replaces_the_row():
@@ -60,7 +82,7 @@ def test_adding_an_id_again_replaces_the_row():
     ledger.add("a", "1", "c", "u", "1.0", 1.0)
     ledger.add("a", "1", "c", "u", "1.0", 2.0)
     assert len(ledger.rows) == 1
-    assert ledger.rows[0].reproduced == 2.0
+    assert ledger.rows[0].method == 2.0
 
 
 def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
@@ -68,28 +90,34 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
     ledger = gh.Ledger("99_test")
     ledger.add("a", "1", "claim", "m", "2.50", 2.5, 2.49, note="x")
     rows = json.loads(ledger.save().read_text(encoding="utf-8"))
-    assert rows[0]["verdict"] == "reproduced"
-    assert {"id", "section", "claim", "unit", "report", "reproduced", "reference", "verdict",
-            "note"} <= set(rows[0])
+    assert (rows[0]["method_verdict"], rows[0]["model_verdict"]) == ("reproduced", "differs — explained")
+    assert {"id", "section", "claim", "unit", "report", "rule", "method", "converged",
+            "method_verdict", "model_verdict", "cause", "question", "note"} == set(rows[0])
 
 
-def test_text_and_markdown_show_every_row():
+def test_text_and_markdown_show_the_rule_and_every_row():
     ledger = gh.Ledger("t")
     ledger.add("a", "1", "first", "m", "1.0", 1.0)
     ledger.add("b", "2", "second | piped", "m", "1.0", 3.0)
     text, markdown = repr(ledger), ledger._repr_markdown_()
-    assert "2 claims (1 reproduced, 1 differs)" in text
-    assert "differs (+2 m)" in text
-    assert markdown.count("\n") == 3
+    assert "2 claims (report's method: 1 reproduced, 1 differs — unexplained; model: 2 n/a)" in text
+    assert gh.PRECISION_RULE in text and gh.PRECISION_RULE in markdown
+    assert "differs — unexplained (+2 m)" in text
+    assert markdown.count("\n") == 5
     assert "second \\| piped" in markdown
-    assert "**differs (+2 m)**" in markdown
+    assert "**differs — unexplained (+2 m)**" in markdown
+
+
+def test_both_numbers_are_shown_to_the_reports_digits():
+    row = added("a", "1", "c", "m/s", "50.83", 50.834278, 50.8342)
+    assert (row.shown(row.method), row.shown(row.converged)) == ("50.83", "50.83")
 
 
 def test_printed_values_apply_only_to_the_report_parameters():
     report = dict(m=390.0, CD=0.04)
     same = gh.Ledger("t", dict(m=390.0, CD=0.04), report)
     other = gh.Ledger("t", dict(m=390.0, CD=0.05), report)
-    assert added("a", "1", "c", "m", "1.0", 1.0, ledger=same).verdict == "reproduced"
-    assert added("a", "1", "c", "m", "1.0", 1.0, ledger=other).verdict == "n/a"
-    assert added("b", "1", "c", "m", "1.0", 1.0, ledger=other, applies=True).verdict == \
+    assert added("a", "1", "c", "m", "1.0", 1.0, ledger=same).method_verdict == "reproduced"
+    assert added("a", "1", "c", "m", "1.0", 1.0, ledger=other).method_verdict == "n/a"
+    assert added("b", "1", "c", "m", "1.0", 1.0, ledger=other, applies=True).method_verdict == \
         "reproduced"

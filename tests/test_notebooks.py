@@ -150,12 +150,15 @@ def test_a_moved_verdict_is_reported(tmp_path):
     ledgers.mkdir()
     for name, rows in REVIEWED.items():
         if not name.startswith("_"):
-            moved = {claim: "reproduced" if claim == "S9" else v for claim, v in rows.items()}
+            pairs = [v.split(" / ") for v in rows.values()]
+            moved = [("reproduced", "n/a") if claim == "S9" else pair
+                     for claim, pair in zip(rows, pairs, strict=True)]
             (ledgers / f"{name}.json").write_text(json.dumps(
-                [{"id": claim, "verdict": v} for claim, v in moved.items()]))
+                [{"id": claim, "method_verdict": method, "model_verdict": model}
+                 for claim, (method, model) in zip(rows, moved, strict=True)]))
     found = notebook_tools.ledger_verdicts(ledgers)
     assert notebook_tools.verdict_changes(found) == [
-        "02_step_size S9: reviewed 'differs', now 'reproduced'"]
+        f"02_step_size S9: reviewed {REVIEWED['02_step_size']['S9']!r}, now 'reproduced / n/a'"]
     del found["05_refinement"]
     assert len(notebook_tools.verdict_changes(found)) == 1 + len(REVIEWED["05_refinement"])
 
