@@ -8,30 +8,26 @@ vertical plane::
     dx/dt = V cos(theta)                              (2.3)
     dy/dt = V sin(theta)                              (2.4)
 
-with speed ``V`` [m/s], flight-path angle ``theta`` [rad] (the angle of the
-velocity above the horizon, positive climbing), horizontal position ``x`` [m]
-and height ``y`` [m].  ``C_D`` and ``C_L`` are the report's *lumped*
-coefficients in kg/m (a force is ``C * V**2``), ``m`` is the mass [kg] and
-``g`` the gravitational acceleration [m/s**2].  Time is in s.
+with speed ``V`` [m/s], flight-path angle ``theta`` [rad] (the angle of the velocity above
+the horizon, positive climbing), horizontal position ``x`` [m] and height ``y`` [m].  ``C_D``
+and ``C_L`` are the report's *lumped* coefficients in kg/m (a force is ``C * V**2``), ``m`` is
+the mass [kg] and ``g`` the gravitational acceleration [m/s**2].  Time is in s.
 
-Everything numeric in this module -- the right-hand side used by the
-integrators, the equilibrium, the Jacobian and its eigenvalues -- is derived
-from the sympy expressions in :data:`MODEL`, so the model is changed in one
-place.  Import it as ``import glider_helpers as gh``.
+Everything numeric in this module -- the right-hand side used by the integrators, the
+equilibrium, the Jacobian and its eigenvalues -- is derived from the sympy expressions in
+:data:`MODEL`, so the model is changed in one place.  Import it as ``import glider_helpers as gh``.
 
-Every public function checks its input: a bad value raises a ``ValueError``
-that names the parameter and the accepted range; a flight that leaves the
-model (its speed would reach zero, or its state stops being finite) ends
-with a status and a message, never with NaN, inf or a warning.
+Every public function checks its input: a bad value raises a ``ValueError`` that names the
+parameter and the accepted range; a flight that leaves the model (its speed would reach zero,
+or its state stops being finite) ends with a status and a message, never with NaN, inf or a
+warning.  Every verdict of the reproduction ledger follows one precision rule
+(:data:`PRECISION_RULE`): a printed value agrees when ours is within half a unit of its last
+printed digit; an "about N" within half a unit of the last significant digit of N; a bound or
+a range as stated.
 
-Every verdict of the reproduction ledger follows one precision rule
-(:data:`PRECISION_RULE`): a printed value agrees when ours is within half a unit of
-its last printed digit; an "about N" within half a unit of the last significant
-digit of N; a bound or a range as stated.
-
-The module reads top to bottom: the model (sympy) -> input checks ->
-flights (steps, driver, reference) -> analysis -> refinement (drag polar,
-sailplane, touchdown) -> reproduction ledger -> plots.
+The module reads top to bottom: the model (sympy) -> input checks -> flights (steps, driver,
+reference) -> analysis -> refinement (drag polar, sailplane, touchdown) -> reproduction
+ledger -> plots.
 """
 
 from __future__ import annotations
@@ -58,17 +54,17 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
-    "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar", "Flight", "Glider", "Ledger", "Sailplane",
-    "agreement", "damping_ratio", "eigenvalues", "equilibrium", "euler_step", "explore", "frozen_equation",
-    "halve_until", "jacobian", "lumped", "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
-    "phugoid_period", "plot_direction_field", "plot_phase", "plot_time_series",
-    "plot_trajectory", "printed", "reference", "rhs", "rk4_step", "save_figure", "simulate",
-    "touchdown", "use_style", "velocity_peaks", "wrap_angle",
+    "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar",
+    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "damping_ratio", "eigenvalues",
+    "equilibrium", "euler_step", "explore", "frozen_equation", "halve_until", "jacobian", "lumped",
+    "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
+    "phugoid_period", "plot_direction_field", "plot_phase", "plot_time_series", "plot_trajectory",
+    "printed", "reference", "rhs", "rk4_step", "save_figure", "simulate", "touchdown", "use_style",
+    "velocity_peaks", "wrap_angle",
 ]
 
-#: Status of a flight: it reached its end, the next step (or an RK4 stage)
-#: would take the speed to V <= 0 where the model is singular, or the state
-#: stopped being finite.
+#: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
+#: speed to V <= 0 where the model is singular, or the state stopped being finite.
 STATUSES = ("ok", "zero_speed", "diverged")
 METHODS = ("euler", "rk4")
 METHOD_NAMES = {"euler": "Euler", "rk4": "RK4", "dop853": "DOP853"}
@@ -80,13 +76,13 @@ MAX_MEMORY_BYTES = 1 << 30
 MAX_FLIGHT_STEPS = 200_000_000
 #: Largest number of right-hand-side evaluations of one converged solution.
 MAX_REFERENCE_EVALUATIONS = 5_000_000
-#: Accepted range of m, g and C_L, and the upper end for C_D: within it no
-#: quantity the model derives (V_eq, the Jacobian, its eigenvalues) overflows.
+#: Accepted range of m, g and C_L, and the upper end for C_D: within it no quantity the
+#: model derives (V_eq, the Jacobian, its eigenvalues) overflows.
 PARAMETER_RANGE = (1e-12, 1e12)
 
-# The round-off probe (tests/notebook_tools.py probe) sets this: g is then
-# scaled by 1 + 2**-48, which moves only the last bits of every result, so
-# that a stored output printing round-off shows up as a changed number.
+# The round-off probe (tests/notebook_tools.py probe) sets this: g is then scaled by
+# 1 + 2**-48, which moves only the last bits of every result, so that a stored output
+# printing round-off shows up as a changed number.
 _G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in ("", "0") else 1.0
 
 
@@ -94,20 +90,14 @@ _G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in 
 #    Equations 2.1-2.4 in sympy and what sympy derives from them; uses nothing else here.
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:
-    """The report's equations 2.1-2.4 and what sympy derives from them: the state symbols
-    ``V, theta, x, y``, the parameters ``m, g, C_D, C_L``, ``rhs``, ``V_squared_on_theta_nullcline``,
-    the steady glide ``theta_eq``, ``V_eq``, and the ``jacobian`` of (dV/dt, dtheta/dt) in
-    (V, theta), also at the steady glide (``jacobian_eq``).
+    """The report's equations 2.1-2.4 and what sympy derives from them: the ``state`` symbols
+    ``(V, theta, x, y)``, the ``parameters`` ``(m, g, C_D, C_L)``, ``rhs``,
+    ``V_squared_on_theta_nullcline``, the steady glide ``theta_eq``, ``V_eq``, and the
+    ``jacobian`` of (dV/dt, dtheta/dt) in (V, theta), also at the steady glide (``jacobian_eq``).
     """
 
-    V: sp.Symbol
-    theta: sp.Symbol
-    x: sp.Symbol
-    y: sp.Symbol
-    m: sp.Symbol
-    g: sp.Symbol
-    C_D: sp.Symbol
-    C_L: sp.Symbol
+    state: tuple[sp.Symbol, ...]
+    parameters: tuple[sp.Symbol, ...]
     rhs: sp.Matrix
     V_squared_on_theta_nullcline: sp.Expr
     theta_eq: sp.Expr
@@ -115,15 +105,12 @@ class SymbolicModel:
     jacobian: sp.Matrix
     jacobian_eq: sp.Matrix
 
-    @property
-    def state(self) -> tuple[sp.Symbol, ...]:
-        """The state symbols ``(V, theta, x, y)``."""
-        return (self.V, self.theta, self.x, self.y)
-
-    @property
-    def parameters(self) -> tuple[sp.Symbol, ...]:
-        """The parameter symbols ``(m, g, C_D, C_L)``."""
-        return (self.m, self.g, self.C_D, self.C_L)
+    def __getattr__(self, name: str) -> sp.Symbol:
+        """A state or parameter symbol by its name: ``MODEL.V``, ``MODEL.C_L``."""
+        for symbol in (*self.state, *self.parameters):
+            if symbol.name == name:
+                return symbol
+        raise AttributeError(name)
 
     def equations(self) -> list[sp.Eq]:
         """Equations 2.1-2.4 as ``sympy.Eq`` objects, written as in the report, for display."""
@@ -159,7 +146,7 @@ def _derive_model() -> SymbolicModel:
 
     jac = sp.Matrix([dV, dtheta]).jacobian([V, theta])
     jac_eq = sp.simplify(jac.subs({V: V_eq, theta: theta_eq}))
-    return SymbolicModel(V=V, theta=theta, x=x, y=y, m=m, g=g, C_D=C_D, C_L=C_L,
+    return SymbolicModel(state=(V, theta, x, y), parameters=(m, g, C_D, C_L),
                          rhs=sp.Matrix([dV, dtheta, dx, dy]), V_squared_on_theta_nullcline=V2,
                          theta_eq=theta_eq, V_eq=V_eq, jacobian=jac, jacobian_eq=jac_eq)
 
@@ -169,9 +156,8 @@ MODEL = _derive_model()
 
 
 class _SquarePrinter(PythonCodePrinter):
-    """Prints ``V**2`` as ``V*V``: correctly rounded for floats and arrays alike, so one flight
-    and a batch run the same source and get the same bits.
-    """
+    """Prints ``V**2`` as ``V*V``: correctly rounded for floats and arrays alike, so one
+    flight and a batch run the same source and get the same bits."""
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         if expr.exp == 2:
@@ -187,7 +173,7 @@ def _lambdified(what: str, module: str = "math") -> Callable[..., Any]:
     (``f(m, g, C_D, C_L)``) or ``"jacobian"`` (``f(m, g, C_D, C_L, V, theta)``),
     for ``module`` "math" (floats) or "numpy" (arrays).
     """
-    state = (MODEL.V, MODEL.theta, MODEL.x, MODEL.y)
+    state = MODEL.state
     if what == "equilibrium":
         return sp.lambdify(MODEL.parameters, (MODEL.V_eq, MODEL.theta_eq), module)
     if what == "jacobian":
@@ -233,14 +219,12 @@ def _check_real(name: str, value: Any, rule: str = "") -> float:
 def _check_range(name: str, value: Any, unit: str = "", *, above: float | None = None,
                  at_least: float | None = None, at_most: float | None = None) -> float:
     """A finite float within an open (``above``) or closed lower bound and a closed upper one."""
-    if at_most is not None and (above is not None or at_least is not None):
-        rule = (f"in ({above:g}, {at_most:g}]" if above is not None
-                else f"in [{at_least:g}, {at_most:g}]")
-    elif above is not None or at_least is not None or at_most is not None:
-        rule = (f"> {above:g}" if above is not None else f">= {at_least:g}"
-                if at_least is not None else f"<= {at_most:g}")
+    low, open_low = (above, True) if above is not None else (at_least, False)
+    if low is not None:
+        rule = (f"in {'(' if open_low else '['}{low:g}, {at_most:g}]" if at_most is not None
+                else f"{'>' if open_low else '>='} {low:g}")
     else:
-        rule = "in" if unit else ""
+        rule = f"<= {at_most:g}" if at_most is not None else "in" if unit else ""
     rule = f"{rule} {unit}".strip()
     number = _check_real(name, value, rule)
     if ((above is not None and not number > above) or (at_least is not None and number < at_least)
@@ -269,14 +253,6 @@ def _check_values(name: str, value: Any, unit: str = "", *, positive: bool = Fal
         raise ValueError(f"{name}{list(index)} must be a finite number ({rule}); "
                          f"got {array[index]!r}")
     return array
-
-
-def _check_initial(name: str, value: Any, unit: str, *, positive: bool) -> np.ndarray:
-    """An initial value: a number or a non-empty 1-D array of numbers."""
-    checked = np.asarray(_check_values(name, value, unit, positive=positive))
-    if checked.ndim > 1:
-        raise ValueError(f"{name} must be a number or a 1-D array; got shape {checked.shape}")
-    return checked
 
 
 def _check_type(name: str, value: Any, kind: type, what: str) -> Any:
@@ -338,10 +314,9 @@ class Glider:
 def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
 
-    Every variable moves by ``dt`` [s] times its slope at the old state.  ``f``
-    returns the four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``,
-    floats or arrays; the result is the state ``dt`` later.  No checks: the
-    driver (:func:`simulate`) checks every state it accepts.
+    Every variable moves by ``dt`` [s] times its slope at the old state.  ``f`` returns the
+    four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``, floats or arrays; the
+    result is the state ``dt`` later.  No checks: the driver checks every state it accepts.
     """
     V, theta, x, y = state
     dV, dtheta, dx, dy = f(V, theta, x, y)
@@ -351,9 +326,9 @@ def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
 def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One classical fourth-order Runge-Kutta step (arguments as :func:`euler_step`).
 
-    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at the
-    midpoint reached with k2, k4 at the end reached with k3; the step moves by dt
-    times their weighted mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
+    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at the midpoint
+    reached with k2, k4 at the end reached with k3; the step moves by dt times their weighted
+    mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
     """
     V, theta, x, y = state
     h = dt / 2
@@ -391,11 +366,10 @@ def _bound(glider: Glider, module: str = "math", moving: str | None = None) -> C
 def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> Callable[..., Any]:
     """The right-hand side as ``f(V, theta, x, y)`` for one kind of caller.
 
-    ``"flight"``: floats, each stage checked before it is evaluated (``_LeftModel``);
-    ``"euler"``: unchecked (Euler only evaluates states the driver accepted);
-    ``"batch"``: arrays, every stage kept in ``f.stages`` for the driver to check;
-    ``"solver"``: for DOP853, stages at V < 0 are evaluated so that the solver
-    rejects the step.  ``moving`` ("V" or "theta") freezes the other variable.
+    ``"flight"``: floats, each stage checked before it is evaluated (``_LeftModel``); ``"euler"``:
+    unchecked (Euler only evaluates states the driver accepted); ``"batch"``: arrays, every stage
+    kept in ``f.stages`` for the driver to check; ``"solver"``: for DOP853, stages at V < 0 are
+    evaluated so that the solver rejects the step.  ``moving`` ("V"/"theta") freezes the other.
     """
     rhs_numbers = _bound(glider, "numpy" if kind == "batch" else "math", moving)
     if kind == "euler":
@@ -421,13 +395,10 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
            batch: bool = False) -> tuple[np.ndarray, list[tuple], Any]:
     """Up to ``n`` fixed steps of ``method`` from ``state``: the loop behind every flight.
 
-    ``state`` is four floats, or four arrays for a batch (stopped members keep their
-    last valid state).  Keeps every ``every``-th step and the last; returns the kept
-    steps, the kept states and the stop: ``(step, status code, V)`` (arrays for a batch).
-    """
-    step, inf = STEPS[method], math.inf
-    rows = [state]
-    keep = rows.append
+    ``state`` is four floats, or four arrays for a batch (stopped members keep their last valid
+    state).  Keeps every ``every``-th step and the last; returns the kept steps, the kept states
+    and the stop: ``(step, status code, V)`` (arrays for a batch)."""
+    step, rows = STEPS[method], [state]
     if batch:
         alive = np.ones(np.shape(state[0]), dtype=bool)
         stop = [np.full(alive.shape, n), np.zeros(alive.shape, np.int8), np.zeros(alive.shape)]
@@ -442,7 +413,7 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
             break
         if batch:
             new = _sort_out(i, state, new, f.stages, alive, stop, final)
-        elif not (0.0 < V < inf and theta - theta == 0.0):
+        elif not (0.0 < V < math.inf and theta - theta == 0.0):
             # x and y need no test: while V and theta are finite and t_end <= 1e9 s
             # (checked by _plan), V*V is finite, so V < 1.4e154 and x, y cannot overflow.
             left = _LeftModel(V - V == theta - theta == 0.0, V)
@@ -450,12 +421,12 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
             break
         state = new
         if i % every == 0:
-            keep(state)
+            rows.append(state)
     steps = np.arange(len(rows)) * every
     done = n if batch else stop[0]
     if steps[-1] != done:
         steps = np.append(steps, done)
-        keep(state)
+        rows.append(state)
     if batch:
         for kept, now in zip(final, state, strict=True):
             kept[alive] = now[alive]
@@ -624,28 +595,32 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
     """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
 
     Euler is the report's Appendix C (every slope from the old state, then X + dt*dXdt,
-    ``n = round(t_end/dt)`` steps).  A flight whose next step or an RK4 stage would take
-    V to <= 0 stops at its last valid step with status ``"zero_speed"``; a non-finite
-    state with ``"diverged"``; theta is never wrapped.  The start -- ``V0`` [m/s, > 0],
-    ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a batch, each member bit for
-    bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt`` [s] in (0, t_end];
-    ``sample_every=k`` keeps every k-th step and the last (None: start and end).
-    Returns a :class:`Flight` sampled at ``t = i*dt``; beyond :data:`MAX_FLIGHT_STEPS`
-    flight-steps or :data:`MAX_MEMORY_BYTES` a ValueError says what to change.
+    ``n = round(t_end/dt)`` steps).  A flight whose next step or an RK4 stage would take V to
+    <= 0 stops at its last valid step with status ``"zero_speed"``; a non-finite state with
+    ``"diverged"``; theta is never wrapped.  The start -- ``V0`` [m/s, > 0], ``theta0`` [rad],
+    ``x0``, ``y0`` [m] -- may be 1-D arrays: a batch, each member bit for bit as it would fly
+    alone.  ``t_end`` [s] in (0, 1e9], ``dt`` [s] in (0, t_end]; ``sample_every=k`` keeps every
+    k-th step and the last (None: start and end).  Returns a :class:`Flight` sampled at
+    ``t = i*dt``; beyond :data:`MAX_FLIGHT_STEPS` flight-steps or :data:`MAX_MEMORY_BYTES` a
+    ValueError says what to change.
     """
     _check_type("glider", glider, Glider, "a gh.Glider")
     method = _check_choice("method", method, METHODS)
-    starts = [_check_initial(name, value, unit, positive=name == "V0") for name, value, unit in
-              (("V0", V0, "m/s"), ("theta0", theta0, "rad"), ("x0", x0, "m"), ("y0", y0, "m"))]
+    starts = [np.asarray(_check_values(name, value, unit, positive=name == "V0")) for
+              name, value, unit in (("V0", V0, "m/s"), ("theta0", theta0, "rad"), ("x0", x0, "m"),
+                                    ("y0", y0, "m"))]
+    for name, start in zip(("V0", "theta0", "x0", "y0"), starts, strict=True):
+        if start.ndim > 1:
+            raise ValueError(f"{name} must be a number or a 1-D array; got shape {start.shape}")
     try:
         starts = np.broadcast_arrays(*starts)
     except ValueError:
         raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
                          f"got lengths {[np.size(a) for a in starts]}") from None
     batch, width = starts[0].ndim == 1, starts[0].size
-    # Measured with tracemalloc: a kept state costs ~234 bytes for one flight (a tuple of
-    # floats, its list slot, its row of the arrays), ~74 per flight in a batch; an RK4
-    # step of a batch works with ~400 bytes per flight.
+    # Measured with tracemalloc: a kept state costs ~234 bytes for one flight (a tuple of floats,
+    # its list slot, its row of the arrays), ~74 per flight in a batch; an RK4 step of a batch
+    # works with ~400 bytes per flight.
     kept = 240 if not batch else 80 * width + 600
     t_end, dt, n, every = _plan(t_end, dt, width, kept, 400 * width, sample_every)
     evaluations = EVALUATIONS_PER_STEP[method]
@@ -714,14 +689,14 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
     start = [_check_range("V0", V0, "m/s", above=0.0),
              *(_check_real(name, value, "m" if name != "theta0" else "rad")
                for name, value in (("theta0", theta0), ("x0", x0), ("y0", y0)))]
-    rtol = _check_range("rtol", rtol, "", at_least=1e-14, at_most=1e-2)
-    atol = _check_range("atol", atol, "", at_least=1e-14, at_most=1e-2)
+    rtol, atol = (_check_range(name, v, "", at_least=1e-14, at_most=1e-2)
+                  for name, v in (("rtol", rtol), ("atol", atol)))
     t_end = _check_range("t_end", t_end, "s", above=0.0)
-    t_eval, t_final = None, t_end
+    t_eval = None
     if dt is not None:
         _, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 8)
         t_eval = np.arange(n + 1) * dt
-        t_final = float(t_eval[-1])
+    t_final = t_end if t_eval is None else float(t_eval[-1])
     common = dict(glider=glider, V0=start[0], theta0=start[1], x0=start[2], y0=start[3],
                   t_end=t_end, dt=None, method="dop853", sample_every=None)
     try:
@@ -753,7 +728,6 @@ def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: flo
 
 class FrozenSolution(NamedTuple):
     """The evolving variable [m/s or rad] at times ``t`` [s], a status and a message."""
-
     t: np.ndarray
     values: np.ndarray
     status: str
@@ -869,7 +843,6 @@ def _check_single(name: str, flight: Any) -> Flight:
 
 class Peaks(NamedTuple):
     """Local maxima of the speed: times [s] and speeds [m/s]."""
-
     t: np.ndarray
     V: np.ndarray
 
@@ -1056,7 +1029,6 @@ class DragPolar:
 
 class SpeedPolar(NamedTuple):
     """Steady glides: airspeed [m/s], sink rate [m/s, positive down], and L/D [-]."""
-
     V: np.ndarray
     sink: np.ndarray
     lift_to_drag: np.ndarray
@@ -1095,14 +1067,12 @@ class Sailplane:
         """Steady glides trim by trim (``CL`` [-], numbers): each is the model's
         :func:`equilibrium`, with sink rate ``-V_eq sin(theta_eq)``.
         """
-        V, sink, ratio = [], [], []
-        for c in np.atleast_1d(_check_values("CL", CL, "(dimensionless)", positive=True)):
-            glider = self.glider(float(c))
-            V_eq, theta_eq = equilibrium(glider)
-            V.append(V_eq)
-            sink.append(-V_eq * math.sin(theta_eq))
-            ratio.append(glider.lift_to_drag)
-        return SpeedPolar(np.array(V), np.array(sink), np.array(ratio))
+        trims = np.atleast_1d(_check_values("CL", CL, "(dimensionless)", positive=True))
+        gliders = [self.glider(float(c)) for c in trims]
+        glides = [equilibrium(glider) for glider in gliders]  # (V_eq, theta_eq) of each trim
+        return SpeedPolar(np.array([V for V, _ in glides]),
+                          np.array([-V * math.sin(theta) for V, theta in glides]),
+                          np.array([glider.lift_to_drag for glider in gliders]))
 
     def trim_for_speed(self, V: float) -> float:
         """The trim c_L [-] whose steady glide flies at airspeed ``V`` [m/s] (root finding)."""
@@ -1117,7 +1087,6 @@ class Sailplane:
 
 class Touchdown(NamedTuple):
     """Where a flight meets the ground: time [s], range x [m], speed [m/s]."""
-
     t: float
     x: float
     V: float
@@ -1178,13 +1147,19 @@ _NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
 class Agreement(NamedTuple):
     """What a printed value asks of ours: ``low <= ours <= high`` [unit], the rule in words,
-    the value it is measured from [unit] and the decimals to print ours with."""
+    the printed value (None for a bound or range) and the decimals it is printed with."""
 
     low: float
     high: float
     rule: str
-    centre: float
+    centre: float | None
     decimals: int
+
+    def shown(self, value: float | None) -> str:
+        """``value`` to the printed decimals (three digits against a bound)."""
+        if value is None:
+            return "-"
+        return f"{value:.3g}" if self.low == -math.inf else f"{value:.{self.decimals}f}"
 
 
 def agreement(report: str) -> Agreement:
@@ -1192,41 +1167,25 @@ def agreement(report: str) -> Agreement:
     ``"50.83"``, ``"about 900"``, ``"<= 0.1"`` or ``"36–38.5"``.
     """
     _check_type("report", report, str, "the printed value as a string, e.g. '50.83'")
-    if match := re.fullmatch(rf"({_NUMBER})–({_NUMBER})", report):
-        low, high = sorted(float(v) for v in match.groups())
-        decimals = max(_decimals(v)[0] for v in match.groups())
-        return Agreement(low, high, f"range {report}", 0.5 * (low + high), decimals)
-    match = re.fullmatch(rf"(about |<= )?({_NUMBER})", report)
-    if match is None:
+    match = re.fullmatch(rf"(about |<= )?({_NUMBER})(?:–({_NUMBER}))?", report)
+    if match is None or (match[3] and match[1]):
         raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
                          f"range 'A–B'; got {report!r}")
-    kind, number = match.groups()
-    value = float(number)
-    decimals, power = _decimals(number)
-    if kind == "<= ":
-        return Agreement(-math.inf, value, f"bound <= {number}", value, decimals)
-    if kind == "about " and power >= 0:  # trailing zeros of "about 900" are not significant
-        digits = number.lstrip("+-").split(".")[0].lower().split("e")[0]
-        power += len(digits) - len(digits.rstrip("0")) if digits.rstrip("0") else 0
-    half = 0.5 * 10.0**power * (1 + 1e-9)  # the slack keeps an exact half unit inside
-    return Agreement(value - half, value + half, f"{kind or ''}± {0.5 * 10.0**power:g}",
-                     value, decimals)
-
-
-def _shown(value: float | None, limits: Agreement | None) -> str:
-    if value is None:
-        return "-"
-    if limits is None or not math.isfinite(limits.low):  # a bound: three digits
-        return f"{value:.3g}"
-    return f"{value:.{limits.decimals}f}"
-
-
-def _decimals(number: str) -> tuple[int, int]:
-    """(decimals to print in fixed notation, power of ten of the last printed digit)."""
+    kind, number, upper = match.groups()
     mantissa, _, exponent = number.lower().partition("e")
-    after = len(mantissa.split(".")[1]) if "." in mantissa else 0
-    power = int(exponent or 0) - after
-    return max(-power, 0), power
+    power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
+    decimals = max(-power, 0, *(len(upper.partition(".")[2]) for _ in [upper] if upper))
+    if upper or kind == "<= ":
+        low = float(number) if upper else -math.inf
+        return Agreement(low, float(upper or number), f"{'range' if upper else 'bound'} {report}",
+                         None, decimals)
+    digits = mantissa.lstrip("+-").partition(".")[0]
+    if kind and power >= 0 and digits.rstrip("0"):  # the trailing zeros of "about 900"
+        power += len(digits) - len(digits.rstrip("0"))
+    half = 0.5 * 10.0**power
+    slack = half * 1e-9  # keeps a difference of exactly half a unit inside
+    return Agreement(float(number) - half - slack, float(number) + half + slack,
+                     f"{kind or ''}± {half:g}", float(number), decimals)
 
 
 @dataclasses.dataclass
@@ -1257,19 +1216,23 @@ class Claim:
 
     def shown(self, value: float | None) -> str:
         """``value`` [unit] to the digits the report prints ("-" when there is none)."""
-        return _shown(value, agreement(self.report) if self.report else None)
+        return agreement(self.report).shown(value) if self.report else _shown(value)
 
     def verdict_text(self, which: str) -> str:
-        """``which`` ("method" or "model") verdict with how far off ours is, e.g.
-        ``"differs — explained (+165 m)"``."""
+        """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
+        ``"differs — explained (+165 m)"``: from the printed value, or beyond a bound or range."""
         verdict, value = ((self.method_verdict, self.method) if which == "method"
                           else (self.model_verdict, self.converged))
         if not verdict.startswith("differs") or value is None or self.report is None:
             return verdict
         limits = agreement(self.report)
-        off = value - (limits.centre if math.isfinite(limits.low) and limits.rule[0] != "r"
+        off = value - (limits.centre if limits.centre is not None
                        else min(max(value, limits.low), limits.high))
         return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
+
+
+def _shown(value: float | None) -> str:
+    return "-" if value is None else f"{value:.6f}"
 
 
 class Ledger:
@@ -1281,6 +1244,9 @@ class Ledger:
     method in the causes ("Euler at dt = 1/64 s").  Every verdict follows one rule,
     :data:`PRECISION_RULE`.
     """
+
+    HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
+              "report's method", "model", "cause and note")
 
     def __init__(self, notebook: str, parameters: dict | None = None,
                  report_parameters: dict | None = None, method: str = "the report's method") -> None:
@@ -1306,9 +1272,9 @@ class Ledger:
         is "n/a".  ``applies`` overrides the parameter comparison for a claim that rests on
         fewer parameters.
         """
-        texts = dict(id=id, section=section, claim=claim, unit=unit, ruled_out=ruled_out,
-                     inconsistent=inconsistent, question=question, note=note)
-        for name, text in texts.items():
+        for name, text in dict(id=id, section=section, claim=claim, unit=unit, note=note,
+                               ruled_out=ruled_out, inconsistent=inconsistent,
+                               question=question).items():
             _check_type(name, text, str, "a string")
         limits = None if report is None else agreement(report)
         method, converged = (None if v is None else _check_real(name, v) for name, v in
@@ -1322,39 +1288,42 @@ class Ledger:
         if not (self.report_case if applies is None else _check_type("applies", applies, bool,
                                                                      "True, False or None")):
             limits, report = None, None
-
-        def agrees(value: float | None) -> bool:
-            return value is not None and limits.low <= value <= limits.high
-
         if limits is None:
-            verdicts, cause = ("n/a", "n/a"), "the run does not use the report's parameters"
+            verdicts, causes = ["n/a", "n/a"], ["the run does not use the report's parameters"]
         elif inconsistent:
-            verdicts, cause = ("report inconsistent",) * 2, inconsistent
+            verdicts, causes = ["report inconsistent"] * 2, [inconsistent]
         else:
             verdicts, causes = [], []
-            for value, is_method in ((method, True), (converged, False)):
-                if value is None or (about_method and not is_method):
-                    verdicts.append("n/a")
-                    if about_method and not is_method:
-                        causes.append("model: n/a, a claim about the method (its step)")
-                elif agrees(value):
-                    verdicts.append("reproduced")
-                elif not is_method and agrees(method):
-                    verdicts.append("differs — explained")
-                    causes.append(f"an artefact of {self.method}: that method gives the printed "
-                                  "value, the converged solution does not")
-                elif explained is not None and agrees(explained[0]):
-                    verdicts.append("differs — explained")
-                    causes.append(f"{explained[1]}: gives {_shown(explained[0], limits)} {unit}")
-                else:
-                    verdicts.append("differs — unexplained")
-                    tried = "" if explained is None else (
-                        f"tried {explained[1]} ({_shown(explained[0], limits)} {unit}); ")
-                    causes.append(f"unexplained; {tried}ruled out: {ruled_out or 'nothing yet'}")
-            cause = "; ".join(dict.fromkeys(causes))
-        row = Claim(id, section, claim, unit, report, limits.rule if limits else "",
-                    method, converged, *verdicts, cause.strip(), question, note)
-        self.rows = [r for r in self.rows if r.id != id] + [row]
+            for value, is_model in ((method, False), (converged, True)):
+                method_agrees = method is not None and limits.low <= method <= limits.high
+                verdict, cause = self._verdict(limits, value, is_model and about_method,
+                                               is_model and method_agrees, explained, ruled_out,
+                                               unit)
+                verdicts.append(verdict)
+                causes += [cause] if cause and cause not in causes else []
+        self.rows = [r for r in self.rows if r.id != id] + [Claim(
+            id, section, claim, unit, report, limits.rule if limits else "", method, converged,
+            *verdicts, "; ".join(causes), question, note)]
+
+    def _verdict(self, limits: Agreement, value: float | None, about_method: bool,
+                 method_agrees: bool, explained: tuple[float, str] | None, ruled_out: str,
+                 unit: str) -> tuple[str, str]:
+        """One verdict and its cause, for ours by the method or (``method_agrees`` known)
+        for the converged value."""
+        if about_method:
+            return "n/a", "model: n/a, a claim about the method (its step)"
+        if value is None:
+            return "n/a", ""
+        if limits.low <= value <= limits.high:
+            return "reproduced", ""
+        if method_agrees:
+            return "differs — explained", (f"an artefact of {self.method}: that method gives the "
+                                           "printed value, the converged solution does not")
+        if explained is not None and limits.low <= explained[0] <= limits.high:
+            return "differs — explained", f"{explained[1]}: gives {limits.shown(explained[0])} {unit}"
+        tried = "" if explained is None else (
+            f"tried {explained[1]} ({limits.shown(explained[0])} {unit}); ")
+        return "differs — unexplained", f"unexplained; {tried}ruled out: {ruled_out or 'nothing yet'}"
 
     def counts(self) -> dict[str, dict[str, int]]:
         """Number of rows per verdict, for each of the two verdicts."""
@@ -1365,13 +1334,10 @@ class Ledger:
         """Write the rows to ``build/ledger/<notebook>.json`` (strict JSON) and return the path."""
         path = BUILD / "ledger" / f"{self.notebook}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
-        rows = [dataclasses.asdict(r) for r in self.rows]
-        text = json.dumps(rows, indent=1, ensure_ascii=False, allow_nan=False)
+        text = json.dumps([dataclasses.asdict(r) for r in self.rows], indent=1,
+                          ensure_ascii=False, allow_nan=False)
         path.write_text(text + "\n", encoding="utf-8")
         return path
-
-    HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
-              "report's method", "model", "cause and note")
 
     def _cells(self) -> list[list[str]]:
         return [[r.id, r.section, r.claim, r.unit, r.report or "n/a", r.shown(r.method),
@@ -1379,13 +1345,11 @@ class Ledger:
                  "; ".join(filter(None, (r.cause, r.question and f"open: {r.question}", r.note)))]
                 for r in self.rows]
 
-    def _summary(self) -> str:
-        return "; ".join(f"{label}: " + ", ".join(f"{n} {v}" for v, n in counts.items() if n)
-                         for label, counts in zip(("report's method", "model"),
-                                                  self.counts().values(), strict=True))
-
     def __repr__(self) -> str:
-        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({self._summary()})",
+        summary = "; ".join(f"{label}: " + ", ".join(f"{n} {v}" for v, n in counts.items() if n)
+                            for label, counts in zip(("report's method", "model"),
+                                                     self.counts().values(), strict=True))
+        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({summary})",
                  f"Precision rule: {PRECISION_RULE}"]
         for row in self._cells():
             lines += [" | ".join(row[:9])] + (["    " + row[9]] if row[9] else [])
@@ -1478,8 +1442,7 @@ def plot_time_series(flight: Flight, quantity: str = "V", ax: plt.Axes | None = 
     quantity = _check_choice("quantity", quantity, ("V", "theta", "x", "y"))
     ax = _axes(ax)
     _plot(ax, flight.t, getattr(flight, quantity), **style)
-    ax.set_xlabel(LABELS["t"])
-    ax.set_ylabel(LABELS[quantity])
+    ax.set(xlabel=LABELS["t"], ylabel=LABELS[quantity])
     return ax
 
 
@@ -1488,8 +1451,7 @@ def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) ->
     _check_type("flight", flight, Flight, "a gh.Flight")
     ax = _axes(ax)
     _plot(ax, flight.x, flight.y, **style)
-    ax.set_xlabel(LABELS["x"])
-    ax.set_ylabel(LABELS["y"])
+    ax.set(xlabel=LABELS["x"], ylabel=LABELS["y"])
     return ax
 
 
@@ -1525,8 +1487,7 @@ def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
         theta = np.ma.masked_where(jump, wrapped)
         V = np.ma.masked_where(jump, V)
     _plot(ax, V, theta, **style)
-    ax.set_xlabel(LABELS["V"])
-    ax.set_ylabel(LABELS["theta"])
+    ax.set(xlabel=LABELS["V"], ylabel=LABELS["theta"])
     return ax
 
 
@@ -1564,10 +1525,7 @@ def plot_direction_field(glider: Glider, V_range: tuple[float, float] = (10.0, 4
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
     labels = ["V falls, θ falls", "V falls, θ rises", "V rises, θ falls", "V rises, θ rises"]
     ax.legend(handles, labels, loc="upper right", fontsize="small", framealpha=0.8, frameon=True)
-    ax.set_xlabel(LABELS["V"])
-    ax.set_ylabel(LABELS["theta"])
-    ax.set_xlim(V_range)
-    ax.set_ylim(theta_range)
+    ax.set(xlabel=LABELS["V"], ylabel=LABELS["theta"], xlim=V_range, ylim=theta_range)
     return ax
 
 
