@@ -34,6 +34,9 @@ $(STAMP): environment.txt
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r environment.txt
+	@# jsonschema imports rfc3987-syntax when it is there, which builds a grammar for ~1.3 s in
+	@# every process that reads a notebook (pytest, nbval, papermill); nothing here checks IRIs.
+	$(BIN)/python -m pip uninstall --quiet --yes rfc3987-syntax
 	$(BIN)/python -m ipykernel install --sys-prefix --name $(KERNEL) --display-name "Python (glider)"
 	@# Put the project folder on the venv's path, so notebooks (run in notebooks/) import the helper.
 	$(BIN)/python -c 'import site, sys; open(site.getsitepackages()[0] + "/glider_project.pth", "w").write(sys.argv[1] + "\n")' "$(CURDIR)"
@@ -41,15 +44,15 @@ $(STAMP): environment.txt
 
 setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel
 
-test: test-unit test-notebooks test-probe ## Unit tests, nbval over the stored outputs, the round-off probe
+test: test-unit test-probe ## Unit tests, then nbval over the stored outputs under the round-off probe
 
-test-unit: $(STAMP) ## pytest over tests/
-	$(BIN)/python -m pytest
+test-unit: $(STAMP) ## pytest over tests/, one worker per core
+	$(BIN)/python -m pytest -n auto
 
 test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output compared)
 	$(TOOLS) nbval $(NOTEBOOKS)
 
-test-probe: $(STAMP) ## nbval again with the last bits of the arithmetic moved: no output may print round-off
+test-probe: $(STAMP) ## nbval with the last bits of the arithmetic moved: every output as stored, no round-off printed
 	$(TOOLS) nbval --probe $(NOTEBOOKS)
 
 notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)

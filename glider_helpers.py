@@ -439,14 +439,25 @@ def _sort_out(i: int, state: tuple, new: tuple, stages: list, alive: np.ndarray,
     """A batch after step ``i``: stop the members whose stages or new state left the model,
     by the first bad stage in a single flight's order (non-finite: diverged, else zero speed).
     """
+    candidates = [*stages[1:], new]
+    stages.clear()
+    # Almost every step: every stage of every flying member is finite with V > 0 (a sum with
+    # a NaN or inf in it is not finite; one that overflows only sends us the long way).
+    everyone = alive.all()
+    for V, total in ((c[0], sum(c)) for c in candidates):
+        if not everyone:
+            V, total = np.where(alive, V, 1.0), np.where(alive, total, 0.0)
+        if not (V.min() > 0.0 and np.isfinite(total).all()):
+            break
+    else:
+        return new if everyone else _parked(alive, new, state)
     code = np.zeros(alive.shape, dtype=np.int8)
     V_bad = np.zeros(alive.shape)
-    for candidate in [*stages[1:], new]:
+    for candidate in candidates:
         finite = np.logical_and.reduce([np.isfinite(u) for u in candidate])
         bad = (code == 0) & alive & ~(finite & (candidate[0] > 0.0))
         code[bad] = np.where(finite[bad], 1, 2)
         V_bad[bad] = np.where(finite[bad], candidate[0][bad], 0.0)
-    stages.clear()
     newly = code > 0
     if not newly.any():
         return new if alive.all() else _parked(alive, new, state)

@@ -151,8 +151,10 @@ def nbval(paths: list[str], probe: bool = False, extra: list[str] | None = None,
     """Run pytest --nbval over stored notebooks (strict: every output compared)."""
     env = {**os.environ, "GLIDER_BATCH": "1", **(probe_environment() if probe else {}),
            "GLIDER_BUILD": str(nbval_build(probe))}
-    # One worker per core; loadscope keeps the cells of a notebook together, in order.
-    workers = ["-n", str(min(len(paths), os.cpu_count() or 1)), "--dist", "loadscope"]
+    # One worker per core; loadscope keeps the cells of a notebook together, in order. A
+    # single notebook runs in this process's pytest (starting a worker costs seconds).
+    workers = (["-n", str(min(len(paths), os.cpu_count() or 1)), "--dist", "loadscope"]
+               if len(paths) > 1 else ["-p", "no:xdist"])
     command = [sys.executable, "-m", "pytest", "--nbval", "--nbval-current-env",
                "-p", "no:cacheprovider", "--nbval-sanitize-with",
                str(ROOT / "tests" / "nbval_sanitize.cfg"), *workers, *(extra or []), *paths]
@@ -548,10 +550,6 @@ def write_index(build: Path) -> None:
             "</body></html>"]
     report = build / "report"
     report.mkdir(parents=True, exist_ok=True)
-    for page in sorted(report.glob("[0-9]*.html")):
-        executed = build / "notebooks" / f"{page.stem}.ipynb"
-        if executed.exists():
-            add_alt_text(page, executed)
     (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
     with (build / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
         fields = ["notebook", "id", "section", "claim", "unit", "report", "rule", "method",
@@ -569,16 +567,32 @@ def write_index(build: Path) -> None:
 REPORT_OUTPUTS = ("notebooks", "report", "ledger", "figures", "ledger.csv")
 
 
-def render(build: Path) -> None:
-    """HTML pages of the executed notebooks under ``build``, code hidden, explorers removed."""
-    priority = ("text/html", "text/markdown", "image/png", "text/plain", "text/latex")
-    command = [sys.executable, "-m", "jupyter", "nbconvert", "--to", "html", "--no-input",
-               "--log-level", "WARN", "--TagRemovePreprocessor.enabled=True",
-               "--TagRemovePreprocessor.remove_cell_tags=explore",
-               *(f"--NbConvertBase.display_data_priority={m}" for m in priority),
-               "--output-dir", str(build / "report"),
-               *sorted(str(p) for p in (build / "notebooks").glob("*.ipynb"))]
-    subprocess.run(command, check=True)
+def render(notebook: Path, report: Path) -> Path:
+    """The HTML page of one executed notebook, code hidden, explorers removed, alt text in."""
+    from nbconvert import HTMLExporter
+    from traitlets.config import Config
+
+    config = Config()
+    config.TemplateExporter.exclude_input = True  # what nbconvert --no-input sets
+    config.TemplateExporter.exclude_input_prompt = True
+    config.TemplateExporter.exclude_output_prompt = True
+    config.TagRemovePreprocessor.enabled = True
+    config.TagRemovePreprocessor.remove_cell_tags = {"explore"}
+    config.NbConvertBase.display_data_priority = [
+        "text/html", "text/markdown", "image/png", "text/plain", "text/latex"]
+    body, _ = HTMLExporter(config=config).from_filename(str(notebook))
+    report.mkdir(parents=True, exist_ok=True)
+    page = report / f"{notebook.stem}.html"
+    page.write_text(body, encoding="utf-8")
+    add_alt_text(page, notebook)
+    return page
+
+
+def execute_and_render(notebook: Path, build: Path) -> None:
+    """One notebook of ``make report``: executed into ``build/notebooks``, then its page."""
+    executed = build / "notebooks" / notebook.name
+    execute(notebook, executed, {}, build, progress=False)
+    render(executed, build / "report")
 
 
 def command_report(_words: list[str]) -> int:
@@ -598,8 +612,8 @@ def command_report(_words: list[str]) -> int:
     try:
         # The notebooks are independent: one process per core executes them.
         with ProcessPoolExecutor(max_workers=min(len(notebooks), os.cpu_count() or 1)) as pool:
-            runs = {pool.submit(execute, notebook, staging / "notebooks" / notebook.name, {},
-                                staging, False): notebook for notebook in notebooks}
+            runs = {pool.submit(execute_and_render, notebook, staging): notebook
+                    for notebook in notebooks}
             failed = []
             for run in as_completed(runs):
                 notebook = runs[run]
@@ -617,7 +631,6 @@ def command_report(_words: list[str]) -> int:
             print(f"make report: the executed notebooks are in {build / 'failed'}; no report "
                   "was written", file=sys.stderr)
             return 1
-        render(staging)
         write_index(staging)
         changes = verdict_changes(ledger_verdicts(staging / "ledger"))
         if changes:

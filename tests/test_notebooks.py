@@ -6,6 +6,7 @@ import os
 import re
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import nbformat
@@ -127,8 +128,9 @@ def test_the_round_off_probe_fails_a_notebook_that_prints_round_off(tmp_path):
                             timeout=120).execute()
     nbformat.write(nb, path)
     flags = ["-q", "-rf", "-c", os.devnull]
-    plain = notebook_tools.nbval([str(path)], extra=flags, cwd=tmp_path)
-    probed = notebook_tools.nbval([str(path)], probe=True, extra=flags, cwd=tmp_path)
+    with ThreadPoolExecutor(2) as pool:  # two subprocesses: run them side by side
+        plain, probed = pool.map(lambda probe: notebook_tools.nbval(
+            [str(path)], probe=probe, extra=flags, cwd=tmp_path), (False, True))
     assert plain.returncode == 0
     assert probed.returncode == 1
 
