@@ -44,7 +44,10 @@ $(STAMP): environment.txt
 
 setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel
 
-test: test-unit test-probe ## Unit tests, then nbval over the stored outputs under the round-off probe
+test: $(STAMP) ## Unit tests and nbval over the stored outputs under the round-off probe, side by side
+	@# The two share nothing, so they run at once (one core each is enough for either to
+	@# keep the other busy); each one's output is printed whole when it finishes.
+	$(MAKE) --no-print-directory -j2 --output-sync=target test-unit test-probe
 
 test-unit: $(STAMP) ## pytest over tests/, one worker per core
 	$(BIN)/python -m pytest -n auto

@@ -1,9 +1,12 @@
-"""Benchmark: accuracy per cost against the report's own Appendix C loop (``make bench``).
+"""Benchmark (``make bench``): accuracy per cost against the report's own loop, and feedback times.
 
-Not collected by pytest. Every case is timed in this one process, as the median of
-several repeats after a warm-up, and reported as a ratio to the baseline -- the
-report's loop, re-created below -- which is what holds on a noisy machine.
-Results go to stdout and to ``build/bench.json``.
+Not collected by pytest. Part 1: every integrator case is timed in this one process, as the
+median of several repeats after a warm-up, and reported as a ratio to the baseline -- the
+report's Appendix C loop, re-created below. Part 2: what a person waits on -- each notebook,
+``make report``, ``make test``, every explorer's redraw and the helper's import -- as
+multiples of a floor measured in the same run (papermill on a notebook whose only cell
+imports the helper). Ratios are what holds on a noisy machine. Results go to stdout and to
+``build/bench.json``.
 """
 
 from __future__ import annotations
@@ -12,22 +15,32 @@ import json
 import math
 import os
 import platform
+import re
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 
+import nbformat
 import numpy as np
 
 import glider_helpers as gh
+
+ROOT = Path(__file__).resolve().parent.parent
 
 REPEATS = 5
 V0, THETA0, T_END, DT = 5.0, -0.2, 2000.0, 1 / 64  # Section 4.4 flight
 BATCH_T_END = 200.0  # s
 BATCH_SAMPLE_EVERY = 64  # store one sample a second: 10 000 flights stay far below 2 GiB
 TARGETS = {"rk4 ratio": 25.0, "euler ratio": 4.0, "batch ratio": 100.0, "reference s": 2.0}
+#: Part 2: make report and make test as multiples of the floor, an explorer's redraw [s], and
+#: the helper's import [s] beyond importing numpy, sympy, scipy and matplotlib.
+FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "explorer s": 0.3, "import s": 1.0}
+EXPLORE_CALL = re.compile(r"gh\.explore\((\w+)")
 
 
 def appendix_c(V_init: float, th_init: float, t_end: float, t_step: float,
@@ -182,6 +195,8 @@ def main() -> int:
          and batch_row["peak_memory_MiB"] < 2048),
         ("reference on the 2000 s flight < 2 s", ref_row["median_s"] < TARGETS["reference s"]),
     ]
+    feedback_rows, feedback_checks = feedback()
+    checks += feedback_checks
     for text, ok in checks:
         print(f"{'PASS' if ok else 'MISS'}  {text}")
     out = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent.parent / "build")
@@ -190,9 +205,100 @@ def main() -> int:
     out.write_text(json.dumps({"machine": platform.machine(), "python": platform.python_version(),
                                "numpy": np.__version__, "repeats": REPEATS,
                                "euler_vs_baseline_max_rel_diff": same, "rows": rows,
+                               "feedback": feedback_rows,
                                "checks": dict(checks)}, indent=1) + "\n")
     print(f"wrote {out}")
     return 0
+
+
+def wall(command: list[str], **keywords: object) -> float:
+    """Seconds that ``command`` takes (it must succeed)."""
+    start = time.perf_counter()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, **keywords)
+    return time.perf_counter() - start
+
+
+def run_notebook(notebook: Path, folder: Path, timing_cell: str = "") -> tuple[float, dict]:
+    """Papermill one notebook as make report does; ``timing_cell`` is appended and its
+    printed ``EXPLORER name seconds`` lines are returned. Returns (seconds without that
+    cell, {explorer: seconds})."""
+    nb = nbformat.read(notebook, as_version=4)
+    if timing_cell:
+        nb.cells.append(nbformat.v4.new_code_cell(timing_cell))
+    source, output = folder / notebook.name, folder / f"out_{notebook.name}"
+    nbformat.write(nb, source)
+    env = {**os.environ, "GLIDER_BATCH": "1", "GLIDER_BUILD": str(folder / "build")}
+    seconds = wall([sys.executable, "-m", "papermill", str(source), str(output), "--cwd",
+                    str(ROOT / "notebooks"), "-k", "glider", "--no-progress-bar"],
+                   env=env, stderr=subprocess.DEVNULL)
+    executed = nbformat.read(output, as_version=4)
+    explorers = {}
+    if timing_cell:
+        last = executed.cells[-1]
+        seconds -= float(last.metadata.get("papermill", {}).get("duration") or 0.0)
+        text = "".join(o.get("text", "") for o in last.outputs if o.get("output_type") == "stream")
+        explorers = {name: float(value) for name, value in
+                     re.findall(r"EXPLORER (\w+) ([0-9.e+-]+)", text)}
+    return seconds, explorers
+
+
+def timing_cell(names: list[str], repeats: int = 3) -> str:
+    """A cell that calls each explorer with its defaults ``repeats`` times, figure drawn."""
+    lines = ["import time as _time", "import matplotlib.pyplot as _plt"]
+    for name in names:
+        lines += ["_t = []",
+                  f"for _ in range({repeats}):",
+                  "    _s = _time.perf_counter()",
+                  f"    {name}()",
+                  "    _t.append(_time.perf_counter() - _s)",
+                  "    _plt.close('all')",
+                  f"print('EXPLORER {name}', sorted(_t)[len(_t) // 2])"]
+    return "\n".join(lines)
+
+
+def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
+    """Part 2: the floor, each notebook, every explorer, the import, make report, make test."""
+    rows: list[dict] = []
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        floor_nb = folder / "floor.ipynb"
+        nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("import glider_helpers as gh")])
+        nbformat.write(nb, floor_nb)
+        floor = statistics.median(run_notebook(floor_nb, folder)[0] for _ in range(3))
+        rows.append({"what": "floor: papermill, one cell importing the helper", "seconds": floor})
+        explorer_times = {}
+        for notebook in sorted((ROOT / "notebooks").glob("*.ipynb")):
+            names = EXPLORE_CALL.findall(notebook.read_text(encoding="utf-8"))
+            seconds, found = run_notebook(notebook, folder, timing_cell(names))
+            rows.append({"what": f"notebook {notebook.stem}", "seconds": seconds})
+            explorer_times.update({f"{notebook.stem}: {k}": v for k, v in found.items()})
+    base = statistics.median(wall([sys.executable, "-c", "import numpy, sympy, scipy, matplotlib"])
+                             for _ in range(5))
+    helper = statistics.median(wall([sys.executable, "-c", "import glider_helpers"], cwd=ROOT)
+                               for _ in range(5))
+    report = wall(["make", "report"], cwd=ROOT)
+    test = wall(["make", "test"], cwd=ROOT)
+    rows += [{"what": "make report", "seconds": report}, {"what": "make test", "seconds": test}]
+    rows += [{"what": f"explorer {k}", "seconds": v} for k, v in explorer_times.items()]
+    rows += [{"what": "import glider_helpers beyond numpy, sympy, scipy, matplotlib",
+              "seconds": helper - base}]
+    print(f"\nFeedback on {platform.machine()}: floor = {floor:.2f} s (papermill on a notebook "
+          "whose only cell imports the helper)")
+    for row in rows:
+        row["floor_multiple"] = row["seconds"] / floor
+        print(f"  {row['what']:<58} {row['seconds']:8.2f} s {row['floor_multiple']:6.1f} x floor")
+    slowest = max(explorer_times.values(), default=math.inf)
+    checks = [
+        (f"make report <= {FEEDBACK_TARGETS['make report']:g} x floor ({report / floor:.1f})",
+         report / floor <= FEEDBACK_TARGETS["make report"]),
+        (f"make test <= {FEEDBACK_TARGETS['make test']:g} x floor ({test / floor:.1f})",
+         test / floor <= FEEDBACK_TARGETS["make test"]),
+        ((f"every explorer redraws in <= {FEEDBACK_TARGETS['explorer s']:g} s (slowest "
+         f"{slowest:.2f} s)"), slowest <= FEEDBACK_TARGETS["explorer s"]),
+        ((f"importing the helper costs <= {FEEDBACK_TARGETS['import s']:g} s beyond its "
+         f"dependencies ({helper - base:.2f} s)"), helper - base <= FEEDBACK_TARGETS["import s"]),
+    ]
+    return rows, checks
 
 
 if __name__ == "__main__":
