@@ -1,4 +1,4 @@
-# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test`.
+# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test report`.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:

@@ -55,7 +55,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
     "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar",
-    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "damping_ratio", "eigenvalues",
+    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "damping_ratio", "describe_figure", "eigenvalues",
     "equilibrium", "euler_step", "explore", "frozen_equation", "halve_until", "jacobian", "lumped",
     "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
     "phugoid_period", "plot_direction_field", "plot_phase", "plot_time_series", "plot_trajectory",
@@ -1423,13 +1423,39 @@ LABELS = {"t": "time t (s)", "V": "speed V (m/s)", "theta": "flight-path angle Î
           "x": "horizontal distance x (m)", "y": "height y (m)"}
 
 
-def use_style() -> None:
-    """The figure style of every notebook (one place for rcParams), and sympy's
-    pretty printing (a readable plain-text form beside the LaTeX).
+def describe_figure(fig: plt.Figure) -> str:
+    """What a figure shows, in words: its titles (numbers included), else its axis labels.
+
+    A notebook shows this as the figure's plain text and the report as its alt text.
     """
-    sp.init_printing(use_unicode=True)
+    _check_type("fig", fig, plt.Figure, "a matplotlib Figure")
+    suptitle = fig._suptitle.get_text() if fig._suptitle is not None else ""
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    if not titles:
+        titles = [f"{ax.get_ylabel()} against {ax.get_xlabel()}" for ax in fig.axes
+                  if ax.get_xlabel() and ax.get_ylabel()]
+    return "; ".join(dict.fromkeys(filter(None, (suptitle, *titles)))) or "a figure"
+
+
+def use_style() -> None:
+    """The figure style of every notebook (one place for rcParams) and how results display.
+
+    Figures are drawn at twice the pixel density (sharp on high-density screens, the same
+    size on the page) with :func:`describe_figure` as their plain text; sympy results as
+    LaTeX (typeset by MathJax) beside a readable plain-text form.
+    """
+    sp.init_printing(use_unicode=True, use_latex="mathjax")
     plt.rcParams.update({"figure.figsize": (7.0, 4.0), "figure.dpi": 100, "axes.grid": True,
                          "grid.alpha": 0.3, "legend.frameon": False, "savefig.bbox": "tight"})
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    if shell is not None:
+        from matplotlib_inline.backend_inline import set_matplotlib_formats
+
+        set_matplotlib_formats("retina")
+        shell.display_formatter.formatters["text/plain"].for_type(
+            plt.Figure, lambda fig, printer, cycle: printer.text(describe_figure(fig)))
 
 
 def _plot(ax: plt.Axes, *data: Any, **style: Any) -> None:

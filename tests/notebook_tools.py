@@ -33,6 +33,7 @@ import shutil
 import subprocess
 import sys
 import time
+from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -392,7 +393,13 @@ SUMMARY = (
     "an independent converged solution (scipy's DOP853 at rtol = 1e-12), and gets a computed "
     "verdict."
 )
+CITATION = (
+    "Anil Kutuwo and Vu Le, <em>Mathematical Modelling: Investigation of Gliders Trajectory</em>, "
+    "project report for the MathMod MOOC (Mathematical Modelling Basics), TU Delft, 27 June 2017."
+)
 CSS = """
+.citation { font-style: italic; }
+.tally { color: #555; font-size: 0.9em; }
 body { font-family: system-ui, sans-serif; max-width: 75em; margin: 2em auto; padding: 0 1em; }
 table { border-collapse: collapse; width: 100%; font-size: 0.9em; margin-bottom: 1.5em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
@@ -406,51 +413,164 @@ code { background: #f4f4f4; padding: 0 0.2em; }
 """
 
 
-def _title(notebook: Path) -> str:
+def _heading(notebook: Path) -> str:
     for cell in nbformat.read(notebook, as_version=4).cells:
         if cell.cell_type == "markdown" and cell.source.startswith("# "):
             return cell.source.splitlines()[0][2:].strip()
     return notebook.stem
 
 
+def chapter_title(notebook: Path) -> str:
+    """The chapter's name as a reader sees it: "2 · Step size" (its heading, before " — ")."""
+    return _heading(notebook).split(" — ")[0].strip()
+
+
+def chapter_summary(notebook: Path) -> str:
+    """One line on what the chapter does: its notebook's ``summary`` metadata."""
+    summary = nbformat.read(notebook, as_version=4).metadata.get("summary", "")
+    if not summary:
+        raise ValueError(f"{notebook.name} has no 'summary' in its notebook metadata")
+    return summary
+
+
 DEFAULT_ALT = "No description has been provided for this image"
-TITLE = re.compile(r"""(?:set_title|suptitle)\(f?(["'])(.+?)\1""")
+#: MathJax 2.7 from the pinned jupyter-server-mathjax package, copied beside the pages.
+MATHJAX_URL = "mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
+BOOK_CSS = "notebook.css"
+TEMPLATES = ROOT / "tests" / "templates"
+CHAPTER_LINK = re.compile(r'href="(\d\d_[A-Za-z0-9_]+)\.ipynb(#[^"]*)?"')
 
 
-def _alt_texts(notebook: Path) -> list[str]:
-    """One description per image the HTML shows, in order (explore cells are removed)."""
-    texts = []
-    for cell in nbformat.read(notebook, as_version=4).cells:
-        if cell.cell_type != "code" or "explore" in cell.metadata.get("tags", []):
-            continue
-        titles = [re.sub(r"\{[^}]*\}", "…", m.group(2)) for m in TITLE.finditer(cell.source)]
-        for output in cell.get("outputs", []):
-            if "image/png" not in output.get("data", {}):
-                continue
-            latex = output["data"].get("text/latex", "")
-            if titles:
-                # Titles in source order; a loop drawing several figures reuses the last.
-                texts.append(titles.pop(0) if len(titles) > 1 else titles[0])
-            elif latex:  # a sympy expression: its LaTeX source is the usual alt text
-                texts.append(latex.strip("$ \n").removeprefix("\\displaystyle").strip())
-            else:
-                texts.append(f"figure of {notebook.stem}")
-    return texts
+def _exporter(template: str | None = None) -> object:
+    from nbconvert import HTMLExporter
+    from traitlets.config import Config
+
+    config = Config()
+    config.HTMLExporter.mathjax_url = MATHJAX_URL
+    if template:
+        config.HTMLExporter.extra_template_paths = [str(TEMPLATES)]
+        config.HTMLExporter.template_file = template
+        # The highlighting CSS goes into the shared file with the rest (write_book_assets).
+        config.CSSHTMLHeaderPreprocessor.enabled = False
+    config.TemplateExporter.exclude_input_prompt = True
+    config.TemplateExporter.exclude_output_prompt = True
+    config.TagRemovePreprocessor.enabled = True
+    config.TagRemovePreprocessor.remove_cell_tags = {"code-only"}
+    # sympy results display as LaTeX (typeset by MathJax), figures as their PNG.
+    config.NbConvertBase.display_data_priority = [
+        "text/html", "text/markdown", "text/latex", "image/png", "text/plain"]
+    return HTMLExporter(config=config)
 
 
-def add_alt_text(page: Path, notebook: Path) -> None:
-    """Give the images of a rendered chapter the figure titles (or formulas) as alt text."""
+def render(notebook: Path, report: Path, previous: Path | None = None,
+           following: Path | None = None) -> Path:
+    """The HTML page of one executed notebook: code hidden except the parameters cell, the
+    explorers' default figures, a header and a footer linking the index and the neighbours,
+    links between chapters pointing at their pages."""
+    nb = nbformat.read(notebook, as_version=4)
+    title = chapter_title(notebook)
+    nb.metadata["title"] = title
+    nb.metadata.pop("widgets", None)  # explorers draw their default here; no widget scripts
+    for cell in nb.cells:
+        if cell.cell_type == "code" and "parameters" not in cell.metadata.get("tags", []):
+            cell.metadata["transient"] = {"remove_source": True}
+    neighbour = {name: {"href": f"{path.stem}.html", "title": chapter_title(path)}
+                 for name, path in (("previous", previous), ("next", following)) if path}
+    resources = {"book": {"css": BOOK_CSS, "title": title, **neighbour}}
+    body, _ = _exporter("book.html.j2").from_notebook_node(nb, resources=resources)
+    report.mkdir(parents=True, exist_ok=True)
+    page = report / f"{notebook.stem}.html"
+    page.write_text(CHAPTER_LINK.sub(r'href="\1.html\2"', body), encoding="utf-8")
+    return page
+
+
+def write_book_assets(report: Path) -> None:
+    """What every page shares: the CSS of nbconvert's lab page (once, not in every page), the
+    index's style, and MathJax, so that nothing is fetched from the network."""
+    import jupyter_server_mathjax
     from bs4 import BeautifulSoup
 
-    soup = BeautifulSoup(page.read_text(encoding="utf-8"), features="html.parser")
-    images = [img for img in soup.select(".jp-RenderedImage img")]
-    texts = _alt_texts(notebook)
-    if len(images) != len(texts):
-        return  # the layout is not what this expects: keep nbconvert's default text
-    for img, text in zip(images, texts, strict=True):
-        if img.get("alt") in (None, DEFAULT_ALT):
-            img["alt"] = text
-    page.write_text(str(soup), encoding="utf-8")
+    empty = nbformat.v4.new_notebook(metadata={"language_info": {"name": "python"}})
+    page, _ = _exporter().from_notebook_node(empty)
+    soup = BeautifulSoup(page, features="html.parser")
+    css = "\n".join(style.get_text() for style in soup.head.find_all("style"))
+    report.mkdir(parents=True, exist_ok=True)
+    (report / BOOK_CSS).write_text(css + BOOK_EXTRA_CSS, encoding="utf-8")
+    source = Path(jupyter_server_mathjax.__file__).parent / "static"
+    shutil.rmtree(report / "mathjax", ignore_errors=True)
+    # Translations are left out: MathJax has English built in and loads no others unasked.
+    shutil.copytree(source, report / "mathjax", ignore=shutil.ignore_patterns("localization"))
+
+
+EXTERNAL = re.compile(r"^(?:[a-z][a-z0-9+.-]*:)?//", re.IGNORECASE)
+HEADINGS = ("h1", "h2", "h3", "h4", "h5", "h6")
+CONTENT = ("p", "li", "table", "pre", "img", "blockquote", "dl", "figure")
+
+
+def _empty_headings(soup: object) -> list[str]:
+    """Headings with nothing under them before the next heading of the same or a higher level."""
+    marks = []  # (level or 0 for content, text) in document order
+    for tag in soup.body.find_all(True):
+        if tag.name in HEADINGS:
+            marks.append((int(tag.name[1]), tag.get_text(" ", strip=True).rstrip("¶ ")))
+        elif tag.name == "img" or ((tag.name in CONTENT or "jp-OutputArea-output" in
+                                    tag.get("class", [])) and tag.get_text(strip=True)):
+            marks.append((0, ""))
+    empty = []
+    for k, (level, text) in enumerate(marks):
+        if level:
+            following = next((lv for lv, _ in marks[k + 1:] if lv == 0 or lv <= level), None)
+            if following != 0:
+                empty.append(text)
+    return empty
+
+
+def check_pages(report: Path) -> list[str]:
+    """What keeps ``report`` from reading as a book; empty when nothing does.
+
+    Every page: nothing fetched from outside (scripts, styles, images, links in the head or
+    the CSS), a title that is not a file name, no heading with nothing under it, every image
+    with alt text; every chapter a link to the index and to its neighbours; the index a
+    link to every chapter."""
+    from bs4 import BeautifulSoup
+
+    chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
+    pages = [report / "index.html"] + [report / f"{nb.stem}.html" for nb in chapters]
+    problems = [f"{page.name}: missing" for page in pages if not page.exists()]
+    for css in report.glob("*.css"):
+        if re.search(r"(?:url\(\s*['\"]?|@import\s+['\"])(?:https?:)?//", css.read_text()):
+            problems.append(f"{css.name}: loads something from the network")
+    for page in (p for p in pages if p.exists()):
+        soup = BeautifulSoup(page.read_text(encoding="utf-8"), features="html.parser")
+        name = page.name
+        for tag in soup.find_all(["script", "link", "img", "iframe", "source"]):
+            address = tag.get("src") or tag.get("href") or ""
+            if EXTERNAL.match(address):
+                problems.append(f"{name}: <{tag.name}> loads {address}")
+        title = soup.title.get_text(strip=True) if soup.title else ""
+        if not title or re.fullmatch(r"[\w-]*[_.][\w.-]*", title):  # "02_step_size", "a.ipynb"
+            problems.append(f"{name}: title {title!r} is a file name or empty")
+        problems += [f"{name}: heading {text!r} has nothing under it"
+                     for text in _empty_headings(soup)]
+        problems += [f"{name}: an image has no alt text" for img in soup.find_all("img")
+                     if not img.get("alt", "").strip() or img["alt"] == DEFAULT_ALT]
+        links = {a.get("href", "").split("#")[0] for a in soup.find_all("a")}
+        if page.name == "index.html":
+            wanted = {f"{nb.stem}.html" for nb in chapters}
+        else:
+            index = [p.name for p in pages].index(page.name)
+            wanted = {"index.html", *(pages[j].name for j in (index - 1, index + 1)
+                                      if 0 < j < len(pages))}
+        problems += [f"{name}: no link to {target}" for target in sorted(wanted - links)]
+    return problems
+
+
+BOOK_EXTRA_CSS = """
+.book-nav { font-family: system-ui, sans-serif; font-size: 0.95em; padding: 0.6em 0;
+            margin: 0 0 1em 0; border-bottom: 1px solid #ddd; }
+.book-nav-bottom { border-bottom: none; border-top: 1px solid #ddd; margin: 2em 0 0 0; }
+.book-nav a { text-decoration: none; }
+"""
 
 
 def pins() -> list[tuple[str, str]]:
@@ -500,11 +620,20 @@ def write_index(build: Path) -> None:
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
         "</head><body>", "<h1>The glider-trajectory report, executable</h1>",
-        f"<p>{SUMMARY}</p>", "<h2>Chapters</h2>", "<ul>",
+        f'<p class="citation">{CITATION}</p>', f"<p>{SUMMARY}</p>", "<h2>Chapters</h2>", "<ol>",
     ]
     for notebook in sorted(NOTEBOOKS.glob("*.ipynb")):
-        out.append(f'<li><a href="{notebook.stem}.html">{html.escape(_title(notebook))}</a></li>')
-    out += ["</ul>", '<h2 id="conclusions">Conclusions: every finding, sorted</h2>']
+        rows = dict(chapters).get(notebook.stem, [])
+        tally = "; ".join(
+            f"{label}: " + ", ".join(f"{n} {v}" for v, n in Counter(
+                row[f"{which}_verdict"] for row in rows).most_common())
+            for which, label in (("method", "report's method"), ("model", "model")))
+        out.append(f'<li><a href="{notebook.stem}.html">{html.escape(chapter_title(notebook))}'
+                   f"</a> — {html.escape(chapter_summary(notebook))}"
+                   f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
+    out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
+                      '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
+    out += ['<h2 id="conclusions">Conclusions: every finding, sorted</h2>']
     for title, meaning in FINDINGS:
         rows = [(name, row) for name, row in all_rows if finding(row) == title]
         out += [f"<h3>{html.escape(title)} ({len(rows)})</h3>", f"<p>{html.escape(meaning)}.</p>",
@@ -516,7 +645,7 @@ def write_index(build: Path) -> None:
                        f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
                        + "</li>")
         out.append("</ul>")
-    out += ["<h2>Reproduction ledger</h2>",
+    out += ['<h2 id="ledger">Reproduction ledger</h2>',
             f'<p class="rule">Precision rule: {html.escape(gh.PRECISION_RULE)}</p>']
     for which, label in (("method", "report's method"), ("model", "model (converged)")):
         out += [f'<p class="counts"><span>{html.escape(label)}:</span>']
@@ -525,7 +654,8 @@ def write_index(build: Path) -> None:
     header = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
               "report's method", "model", "cause and note")
     for name, rows in chapters:
-        out += [f'<h3><a href="{name}.html">{html.escape(name)}</a></h3>', "<table><tr>"]
+        title = chapter_title(NOTEBOOKS / f"{name}.ipynb")
+        out += [f'<h3><a href="{name}.html">{html.escape(title)}</a></h3>', "<table><tr>"]
         out += [f"<th>{html.escape(h)}</th>" for h in header] + ["</tr>"]
         for row in rows:
             claim = gh.Claim(**row)
@@ -567,32 +697,12 @@ def write_index(build: Path) -> None:
 REPORT_OUTPUTS = ("notebooks", "report", "ledger", "figures", "ledger.csv")
 
 
-def render(notebook: Path, report: Path) -> Path:
-    """The HTML page of one executed notebook, code hidden, explorers removed, alt text in."""
-    from nbconvert import HTMLExporter
-    from traitlets.config import Config
-
-    config = Config()
-    config.TemplateExporter.exclude_input = True  # what nbconvert --no-input sets
-    config.TemplateExporter.exclude_input_prompt = True
-    config.TemplateExporter.exclude_output_prompt = True
-    config.TagRemovePreprocessor.enabled = True
-    config.TagRemovePreprocessor.remove_cell_tags = {"explore"}
-    config.NbConvertBase.display_data_priority = [
-        "text/html", "text/markdown", "image/png", "text/plain", "text/latex"]
-    body, _ = HTMLExporter(config=config).from_filename(str(notebook))
-    report.mkdir(parents=True, exist_ok=True)
-    page = report / f"{notebook.stem}.html"
-    page.write_text(body, encoding="utf-8")
-    add_alt_text(page, notebook)
-    return page
-
-
-def execute_and_render(notebook: Path, build: Path) -> None:
+def execute_and_render(notebook: Path, build: Path, previous: Path | None,
+                       following: Path | None) -> None:
     """One notebook of ``make report``: executed into ``build/notebooks``, then its page."""
     executed = build / "notebooks" / notebook.name
     execute(notebook, executed, {}, build, progress=False)
-    render(executed, build / "report")
+    render(executed, build / "report", previous, following)
 
 
 def command_report(_words: list[str]) -> int:
@@ -612,8 +722,9 @@ def command_report(_words: list[str]) -> int:
     try:
         # The notebooks are independent: one process per core executes them.
         with ProcessPoolExecutor(max_workers=min(len(notebooks), os.cpu_count() or 1)) as pool:
-            runs = {pool.submit(execute_and_render, notebook, staging): notebook
-                    for notebook in notebooks}
+            neighbours = zip([None, *notebooks[:-1]], [*notebooks[1:], None], strict=True)
+            runs = {pool.submit(execute_and_render, notebook, staging, *around): notebook
+                    for notebook, around in zip(notebooks, neighbours, strict=True)}
             failed = []
             for run in as_completed(runs):
                 notebook = runs[run]
@@ -632,6 +743,12 @@ def command_report(_words: list[str]) -> int:
                   "was written", file=sys.stderr)
             return 1
         write_index(staging)
+        write_book_assets(staging / "report")
+        problems = check_pages(staging / "report")
+        if problems:
+            print("make report: the pages do not read as a book:\n  " + "\n  ".join(problems),
+                  file=sys.stderr)
+            return 1
         changes = verdict_changes(ledger_verdicts(staging / "ledger"))
         if changes:
             print("make report: verdicts differ from the reviewed tests/expected_verdicts.json "

@@ -102,3 +102,17 @@ def test_a_flat_topped_peak_is_one_peak():
     refined = gh.velocity_peaks(flight)
     assert refined.t == pytest.approx([2.5])  # the parabola through 1, 3, 3 peaks halfway
     assert refined.V == pytest.approx([3.25])
+
+
+def test_a_figure_is_described_by_its_titles_with_their_numbers():
+    fig, (left, right) = plt.subplots(1, 2)
+    fig.suptitle("Figure 9.9: two views")
+    for ax in (left, right):  # a title repeated on two panels is said once
+        ax.set_title(f"V_eq = {50.8343:.2f} m/s")
+    assert gh.describe_figure(fig) == "Figure 9.9: two views; V_eq = 50.83 m/s"
+    plain, ax = plt.subplots()
+    ax.set(xlabel="time t (s)", ylabel="speed V (m/s)")
+    assert gh.describe_figure(plain) == "speed V (m/s) against time t (s)"
+    plt.close("all")
+    with pytest.raises(ValueError, match="fig must be a matplotlib Figure"):
+        gh.describe_figure("Figure 1")

@@ -231,18 +231,45 @@ def test_normalize_drops_run_metadata_and_is_idempotent(tmp_path):
     assert "papermill" not in once and "iopub" not in once
 
 
-def test_report_images_get_their_figure_titles_as_alt_text(tmp_path):
-    nb = nbformat.v4.new_notebook()
-    figure = nbformat.v4.new_code_cell('_ = ax.set_title(f"Figure 9.9: V(0) = {V0:g} m/s")')
-    figure.outputs = [nbformat.v4.new_output(
-        "display_data", data={"image/png": "iVBOR", "text/plain": "<Figure size 700x400>"})]
-    formula = nbformat.v4.new_code_cell("display(eq)")
-    formula.outputs = [nbformat.v4.new_output(
-        "display_data", data={"image/png": "iVBOR", "text/plain": "V = 1",
-                              "text/latex": "$\\displaystyle V = 1$"})]
-    explorer = nbformat.v4.new_code_cell('gh.explore(f)', metadata={"tags": ["explore"]})
-    explorer.outputs = [nbformat.v4.new_output("display_data", data={"image/png": "iVBOR"})]
-    nb.cells = [figure, formula, explorer]
-    path = tmp_path / "99_test.ipynb"
-    nbformat.write(nb, path)
-    assert notebook_tools._alt_texts(path) == ["Figure 9.9: V(0) = … m/s", "V = 1"]
+def test_the_stored_chapters_render_as_a_book(tmp_path):
+    # The pages make report writes, from the stored outputs (nbval holds them equal to a run).
+    report = tmp_path / "report"
+    for k, path in enumerate(NOTEBOOKS):
+        notebook_tools.render(path, report, NOTEBOOKS[k - 1] if k else None,
+                              NOTEBOOKS[k + 1] if k + 1 < len(NOTEBOOKS) else None)
+    notebook_tools.write_index(tmp_path)
+    notebook_tools.write_book_assets(report)
+    assert notebook_tools.check_pages(report) == []
+    page = (report / "02_step_size.html").read_text(encoding="utf-8")
+    assert "<title>2 · Step size</title>" in page
+    assert 'href="01_data.html"' in page and 'href="03_simulation.html"' in page
+    assert 'alt="Figure 3.1:' in page  # the figure's own title, numbers included
+    assert (report / "mathjax" / "MathJax.js").exists()
+
+
+def book_page(title, links, body):
+    return (f"<html><head><title>{title}</title></head><body><main>"
+            + "".join(f'<a href="{link}">x</a>' for link in links) + body + "</main></body></html>")
+
+
+def test_the_page_check_finds_what_keeps_a_report_from_reading_as_a_book(tmp_path):
+    stems = [path.stem for path in NOTEBOOKS]
+    (tmp_path / "index.html").write_text(book_page("Contents", [f"{s}.html" for s in stems],
+                                                   "<h1>Contents</h1><p>text</p>"))
+    for k, stem in enumerate(stems):
+        links = ["index.html"] + [f"{stems[j]}.html" for j in (k - 1, k + 1) if 0 <= j < len(stems)]
+        (tmp_path / f"{stem}.html").write_text(book_page(f"Chapter {k}", links,
+                                                         "<h1>A</h1><p>text</p>"))
+    assert notebook_tools.check_pages(tmp_path) == []
+    (tmp_path / f"{stems[1]}.html").write_text(book_page(stems[1], ["index.html"], (
+        '<script src="https://cdn.example.org/MathJax.js"></script><h2>Imports</h2>'
+        '<h2>Results</h2><img src="data:image/png;base64,iVBOR">')))
+    (tmp_path / "notebook.css").write_text("@import 'https://fonts.example.org/a.css';")
+    problems = "\n".join(notebook_tools.check_pages(tmp_path))
+    assert f"{stems[1]}.html: <script> loads https://cdn.example.org/MathJax.js" in problems
+    assert f"title '{stems[1]}' is a file name" in problems
+    assert "heading 'Imports' has nothing under it" in problems
+    assert "heading 'Results'" not in problems  # an image is something under it
+    assert "an image has no alt text" in problems
+    assert f"no link to {stems[0]}.html" in problems and f"no link to {stems[2]}.html" in problems
+    assert "notebook.css: loads something from the network" in problems
