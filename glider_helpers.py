@@ -32,8 +32,8 @@ ledger -> plots.
 
 from __future__ import annotations
 
+import array
 import dataclasses
-import itertools
 import json
 import math
 import numbers
@@ -48,8 +48,6 @@ from typing import Any, NamedTuple
 import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
@@ -392,13 +390,18 @@ def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> C
 
 
 def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, every: int,
-           batch: bool = False) -> tuple[np.ndarray, list[tuple], Any]:
+           batch: bool = False) -> tuple[np.ndarray, Any, Any]:
     """Up to ``n`` fixed steps of ``method`` from ``state``: the loop behind every flight.
 
     ``state`` is four floats, or four arrays for a batch (stopped members keep their last valid
     state).  Keeps every ``every``-th step and the last; returns the kept steps, the kept states
+    (a (kept, 4) array for one flight, a list of 4-tuples of arrays for a batch)
     and the stop: ``(step, status code, V)`` (arrays for a batch)."""
-    step, rows = STEPS[method], [state]
+    step = STEPS[method]
+    # A single flight keeps raw doubles, not a tuple per step: a quarter of the memory and
+    # nothing for the garbage collector to scan (a tenth faster at every step kept).
+    rows = [state] if batch else array.array("d", state)
+    keep = rows.append if batch else rows.extend
     if batch:
         alive = np.ones(np.shape(state[0]), dtype=bool)
         stop = [np.full(alive.shape, n), np.zeros(alive.shape, np.int8), np.zeros(alive.shape)]
@@ -421,12 +424,14 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
             break
         state = new
         if i % every == 0:
-            rows.append(state)
-    steps = np.arange(len(rows)) * every
+            keep(state)
+    steps = np.arange(len(rows) if batch else len(rows) // 4) * every
     done = n if batch else stop[0]
     if steps[-1] != done:
         steps = np.append(steps, done)
-        rows.append(state)
+        keep(state)
+    if not batch:
+        rows = np.frombuffer(rows).reshape(-1, 4)
     if batch:
         for kept, now in zip(final, state, strict=True):
             kept[alive] = now[alive]
@@ -629,18 +634,17 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
         raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
                          f"got lengths {[np.size(a) for a in starts]}") from None
     batch, width = starts[0].ndim == 1, starts[0].size
-    # Measured with tracemalloc: a kept state costs ~234 bytes for one flight (a tuple of floats,
-    # its list slot, its row of the arrays), ~74 per flight in a batch; an RK4 step of a batch
-    # works with ~400 bytes per flight.
-    kept = 240 if not batch else 80 * width + 600
+    # Measured with tracemalloc: a kept state costs at the peak ~59 bytes for one flight (four
+    # doubles, the buffer growing, the arrays), ~74 per flight in a batch; an RK4 step of a
+    # batch works with ~400 bytes per flight.
+    kept = 64 if not batch else 80 * width + 600
     t_end, dt, n, every = _plan(t_end, dt, width, kept, 400 * width, sample_every)
     evaluations = EVALUATIONS_PER_STEP[method]
     if not batch:
         start = tuple(float(a) for a in starts)
         slope = _slope(glider, "euler" if method == "euler" else "flight")
         steps, rows, (done, code, V_bad) = _drive(method, slope, start, dt, n, every)
-        arrays = np.fromiter(itertools.chain.from_iterable(rows), float,
-                             count=4 * len(rows)).reshape(-1, 4).T
+        arrays = rows.T
         return Flight(steps * dt, *arrays, STATUSES[code],
                       _stop_message(code, method, done * dt, dt, V_bad, t_end), glider, *start[:2],
                       t_end, dt, method, *start[2:], sample_every, done, done * evaluations,
@@ -665,6 +669,7 @@ def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
 def _solve(slope: Callable[..., Any], start: list[float], t_final: float,
            t_eval: np.ndarray | None, rtol: float, atol: float) -> Any:
     """solve_ivp with DOP853, dense output and a terminal event where V reaches zero."""
+    from scipy.integrate import solve_ivp  # here: importing scipy.integrate costs ~0.3 s
     evaluations = [0]
 
     def fun(_t: float, u: np.ndarray) -> list[float]:
@@ -873,6 +878,8 @@ def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
     if not refine or i.size == 0:
         return Peaks(t[i], V[i])
     if flight.dense is not None:
+        from scipy.optimize import brentq  # here: importing scipy.optimize costs ~0.2 s
+
         dense = flight.dense
         slopes = _bound(flight.glider)
 
@@ -1093,6 +1100,8 @@ class Sailplane:
         if not slowest < V < fastest:
             raise ValueError(f"V must be a steady-glide speed for c_L in [{low:g}, {high:g}], "
                              f"i.e. in ({slowest:.4g}, {fastest:.4g}) m/s; got {V:g}")
+        from scipy.optimize import brentq
+
         return float(brentq(lambda c: self.speed_polar([c]).V[0] - V, low, high, xtol=1e-14))
 
 
@@ -1121,6 +1130,8 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
     k = int(below[0])
     t0, t1 = float(flight.t[k - 1]), float(flight.t[k])
     if flight.dense is not None:
+        from scipy.optimize import brentq
+
         dense = flight.dense
         t_hit = t1 if y[k] == 0 else brentq(lambda t: dense(t)[3] - ground, t0, t1, xtol=1e-12)
         V_hit, _, x_hit, _ = dense(t_hit)
