@@ -1440,7 +1440,7 @@ def describe_figure(fig: plt.Figure) -> str:
     A notebook shows this as the figure's plain text and the report as its alt text.
     """
     _check_type("fig", fig, plt.Figure, "a matplotlib Figure")
-    suptitle = fig._suptitle.get_text() if fig._suptitle is not None else ""
+    suptitle = fig.get_suptitle()
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     if not titles:
         titles = [f"{ax.get_ylabel()} against {ax.get_xlabel()}" for ax in fig.axes
