@@ -53,12 +53,12 @@ from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
     "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar",
-    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "damping_ratio", "describe_figure", "eigenvalues",
-    "equilibrium", "euler_step", "explore", "frozen_equation", "halve_until", "jacobian", "lumped",
-    "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
-    "phugoid_period", "plot_direction_field", "plot_phase", "plot_time_series", "plot_trajectory",
-    "printed", "reference", "rhs", "rk4_step", "save_figure", "simulate", "touchdown", "use_style",
-    "velocity_peaks", "wrap_angle",
+    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "damping_ratio", "describe_figure",
+    "eigenvalues", "equilibrium", "euler_step", "explore", "frozen_equation", "halve_until",
+    "jacobian", "lumped", "mark_vertical_exaggeration", "max_errors", "observed_order",
+    "oscillation_period", "phugoid_period", "plot_direction_field", "plot_phase",
+    "plot_time_series", "plot_trajectory", "printed", "reference", "rhs", "rk4_step",
+    "save_figure", "simulate", "touchdown", "use_style", "velocity_peaks", "wrap_angle",
 ]
 
 #: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
@@ -430,12 +430,12 @@ def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, 
     if steps[-1] != done:
         steps = np.append(steps, done)
         keep(state)
-    if not batch:
-        rows = np.frombuffer(rows).reshape(-1, 4)
     if batch:
         for kept, now in zip(final, state, strict=True):
             kept[alive] = now[alive]
         stop.append(final)
+    else:
+        rows = np.frombuffer(rows).reshape(-1, 4)
     return steps, rows, stop
 
 
