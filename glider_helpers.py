@@ -53,12 +53,14 @@ from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
     "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar",
-    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "damping_ratio", "describe_figure",
-    "eigenvalues", "equilibrium", "euler_step", "explore", "frozen_equation", "halve_until",
-    "jacobian", "lumped", "mark_vertical_exaggeration", "max_errors", "observed_order",
-    "oscillation_period", "phugoid_period", "plot_direction_field", "plot_phase",
+    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "amplification_factor",
+    "damping_ratio", "describe_figure", "eigenvalues", "equilibrium", "euler_step", "explore",
+    "fit_damped_oscillation", "frozen_equation", "halve_until", "jacobian", "lumped",
+    "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
+    "phugoid_period", "plot_direction_field", "plot_phase", "plot_stability_region",
     "plot_time_series", "plot_trajectory", "printed", "reference", "rhs", "rk4_step",
-    "save_figure", "simulate", "touchdown", "use_style", "velocity_peaks", "wrap_angle",
+    "save_figure", "simulate", "stability_limit", "stall_speed", "touchdown", "use_style",
+    "velocity_peaks", "wrap_angle",
 ]
 
 #: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
@@ -772,13 +774,22 @@ def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float
                      1e-12, 1e-12)
         if sol.status == 1:
             t_zero = float(sol.t_events[0][0])
-            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0),
-                                  "zero_speed", f"speed reaches zero at t = {t_zero:.6g} s")
+            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "zero_speed",
+                                  f"speed reaches zero at t = {t_zero:.6g} s. {_FROZEN_STOP}")
         return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
     t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
     steps, rows, (done, code, V_bad) = _drive("euler", _slope(glider, "euler", variable), (V, theta, 0.0, 0.0), dt, n, 1)
     message = _stop_message(code, "euler", done * dt, dt, V_bad, t_end)
+    if code == 1:  # the angle is held, so the full model's reason (dtheta/dt / V) does not apply
+        message = (f"speed reaches zero at t = {done * dt:.6g} s: the next Euler step (dt = "
+                   f"{dt:.6g} s) would take it to V = {V_bad:.3g} m/s <= 0. {_FROZEN_STOP}")
     return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)
+
+
+# Why a frozen-angle run ends at V = 0 although equation 2.1 alone has no singularity there.
+_FROZEN_STOP = ("With the angle held, equation 2.1 alone goes on through V = 0, but the glider "
+                "has stopped and would slide back along its path, which a glider model with "
+                "V > 0 does not describe: the run ends at the last valid state.")
 
 
 # 4. Analysis.
@@ -848,6 +859,95 @@ def damping_ratio(glider: Glider) -> float:
     """Damping ratio -Re(lambda) / abs(lambda) [-] of the linearised oscillation."""
     lam = eigenvalues(glider)[0]
     return float(-lam.real / abs(lam))
+
+
+def amplification_factor(method: str, z: Any) -> Any:
+    """What one step of ``method`` ("euler" or "rk4") multiplies u by on du/dt = lambda u,
+    for ``z = dt * lambda`` (complex, number or array) [-]: the step itself, applied to
+    that equation (Euler: 1 + z; RK4: 1 + z + z**2/2 + z**3/6 + z**4/24).
+
+    A step is stable on the linearised phugoid when ``abs(amplification_factor(method,
+    dt * lambda)) <= 1``: a small disturbance then does not grow from step to step.
+    """
+    step = STEPS[_check_choice("method", method, METHODS)]
+    z = np.asarray(z, dtype=complex)[()]
+
+    def linear(V: Any, theta: Any, x: Any, y: Any) -> tuple:
+        return z * V, 0.0, 0.0, 0.0
+
+    return step(linear, (1.0 + 0j, 0.0, 0.0, 0.0), 1.0)[0]
+
+
+def stability_limit(method: str, lam: complex) -> float:
+    """The largest step [s] for which ``method`` is stable on du/dt = lambda u: every step up
+    to it keeps ``abs(amplification_factor(method, dt * lambda)) <= 1``.
+
+    ``lam`` [1/s] must have a negative real part (a decaying mode).  Euler's limit is
+    ``-2 Re(lambda) / abs(lambda)**2``; RK4's is found on the ray dt * lambda, dt > 0.
+    """
+    lam = complex(_check_type("lam", lam, numbers.Complex, "a complex eigenvalue [1/s]"))
+    if not (math.isfinite(lam.real) and math.isfinite(lam.imag) and lam.real < 0):
+        raise ValueError(f"lam must have a finite, negative real part (a decaying mode); got {lam!r}")
+    method = _check_choice("method", method, METHODS)
+    if method == "euler":
+        return -2.0 * lam.real / abs(lam) ** 2
+    from scipy.optimize import brentq
+
+    def growth(dt: float) -> float:
+        return abs(amplification_factor(method, dt * lam)) - 1.0
+
+    # RK4's region lies within |z| < 3: the first step beyond its boundary is below 3/|lambda|.
+    steps = np.linspace(0.0, 3.0 / abs(lam), 3001)[1:]
+    beyond = int(np.argmax(np.abs(amplification_factor(method, steps * lam)) > 1.0))
+    return float(brentq(growth, steps[beyond - 1], steps[beyond], xtol=1e-14, rtol=1e-14))
+
+
+class DampedOscillation(NamedTuple):
+    """``c + exp(s (t - t0)) (a cos(omega t) + b sin(omega t))`` fitted to samples: the
+    ``centre`` c [unit of the samples], the decay ``rate`` s [1/s], the angular frequency
+    ``omega`` [rad/s] and the ``rms`` of the residuals [unit of the samples]."""
+
+    centre: float
+    rate: float
+    omega: float
+    rms: float
+
+
+def fit_damped_oscillation(t: Any, values: Any, guess: complex) -> DampedOscillation:
+    """The damped oscillation that fits ``values`` at times ``t`` [s] best (least squares).
+
+    The centre of a decaying swing is its fitted ``c``, not the mean of a window: the mean
+    is pulled towards the larger, earlier half-swings.  ``guess`` [1/s] starts the search
+    for ``s + i omega`` (the Jacobian's eigenvalue, :func:`eigenvalues`); for each trial the
+    centre and the two amplitudes follow by linear least squares.
+    """
+    t = np.asarray(_check_values("t", t, "s"), dtype=float)
+    values = np.asarray(_check_values("values", values), dtype=float)
+    if t.ndim != 1 or t.shape != values.shape or t.size < 6:
+        raise ValueError(f"t and values must be 1-D of equal length >= 6; got shapes {t.shape} "
+                         f"and {values.shape}")
+    guess = complex(_check_type("guess", guess, numbers.Complex, "a complex number [1/s]"))
+    if not (guess.imag > 0 and math.isfinite(guess.real) and math.isfinite(guess.imag)):
+        raise ValueError(f"guess must have a finite, positive imaginary part [1/s]; got {guess!r}")
+    from scipy.optimize import least_squares
+
+    def basis(rate_omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rate, omega = rate_omega
+        decay = np.exp(rate * (t - t[0]))
+        columns = np.column_stack([np.ones_like(t), decay * np.cos(omega * t),
+                                   decay * np.sin(omega * t)])
+        return columns, np.linalg.lstsq(columns, values, rcond=None)[0]
+
+    def residual(rate_omega: np.ndarray) -> np.ndarray:
+        columns, coefficients = basis(rate_omega)
+        return columns @ coefficients - values
+
+    scale = [max(abs(guess.real), 1e-3 * guess.imag), guess.imag]
+    solution = least_squares(residual, [guess.real, guess.imag], x_scale=scale, xtol=1e-14,
+                             ftol=1e-14, gtol=1e-14)
+    _, (centre, _, _) = basis(solution.x)
+    rms = float(np.sqrt(np.mean(residual(solution.x) ** 2)))
+    return DampedOscillation(float(centre), float(solution.x[0]), float(solution.x[1]), rms)
 
 
 def _check_single(name: str, flight: Any) -> Flight:
@@ -988,6 +1088,21 @@ def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0
     rho = _check_range("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
     wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
     return 0.5 * rho * wing_area * np.asarray(coefficient, dtype=float)[()]
+
+
+def stall_speed(m: float, CL_max: float, g: float = 9.81, rho: float = RHO_SEA_LEVEL,
+                wing_area: float = 10.0) -> float:
+    """The minimum flying speed [m/s]: where the lift at the highest lift coefficient
+    ``CL_max`` [-] just carries the weight, ``sqrt(2 m g / (rho S CL_max))`` (level flight).
+
+    Mass ``m`` [kg], gravity ``g`` [m/s**2], air density ``rho`` [kg/m**3], wing area S
+    [m**2].  Slower, no trim holds the glider up: a real one is stalled or falling.
+    """
+    glider = Glider(m=m, g=g)  # m and g within the glider's ranges
+    CL_max = _check_range("CL_max", CL_max, "(dimensionless)", above=0.0, at_most=100.0)
+    rho = _check_range("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
+    wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
+    return math.sqrt(2 * glider.m * glider.g / (rho * wing_area * CL_max))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -1158,12 +1273,29 @@ BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent /
 #: the printed value and says why; "differs — unexplained" lists what was ruled out.
 VERDICTS = ("reproduced", "differs — explained", "differs — unexplained", "report inconsistent",
             "n/a")
+#: Where a claim's printed value comes from: the report itself, or published data on the real
+#: glider that the refined model (05) is compared with -- never a finding about the report.
+SOURCES = ("report", "published")
 #: The one precision rule of every verdict, printed above every reproduction table.
 PRECISION_RULE = (
     "A printed value agrees when ours is within half a unit of its last printed digit "
     "(50.83: ± 0.005); an 'about N' within half a unit of the last significant digit of N "
     "(about 900: ± 50); a bound ('<= 0.1') or a range ('36–38.5') as stated. Both numbers are "
     "shown to the digits the report prints.")
+#: Shown above every reproduction table: the verdict words and the precision rule, with the
+#: link to the conclusions (the book rewrites it to its own index page).
+HOW_TO_READ = (
+    "> **How to read this table.** Two verdicts per claim: ours by the report's method, and "
+    "the converged model. *reproduced*: it agrees with the printed value; *differs — "
+    "explained*: it does not, and a computation in this notebook reproduces the printed value "
+    "and names the cause; *differs — unexplained*: it does not, and the note lists what was "
+    "ruled out; *report inconsistent*: the report contradicts itself; *n/a*: nothing to "
+    "compare.<br>\n"
+    "> **Agrees** means within half a unit of the last printed digit (50.83: ± 0.005); "
+    "\"about N\" within half a unit of N's last significant digit (about 900: ± 50); a bound "
+    "or a range as stated.<br>\n"
+    "> Every finding of the study, sorted by where its printed value comes from: the "
+    "[conclusions](../build/report/index.html#conclusions) (`make report` writes them).")
 _NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
 
@@ -1212,10 +1344,11 @@ def agreement(report: str) -> Agreement:
 
 @dataclasses.dataclass
 class Claim:
-    """One claim of the report and its two verdicts: ``id``, ``section``, ``claim``, ``unit``,
-    the printed ``report``, the ``rule`` it is held to, ``method`` (ours by the report's
-    method) and ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from
-    :data:`VERDICTS`), their ``cause``, a ``question`` the report leaves open, a ``note``.
+    """One claim and its two verdicts: ``id``, ``section``, ``claim``, ``unit``, the printed
+    ``report`` value, the ``rule`` it is held to, ``method`` (ours by the report's method) and
+    ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from :data:`VERDICTS`),
+    their ``cause``, a ``question`` the report leaves open, a ``note``, and the ``source`` of
+    the printed value (one of :data:`SOURCES`).
     """
 
     id: str
@@ -1231,10 +1364,12 @@ class Claim:
     cause: str = ""
     question: str = ""
     note: str = ""
+    source: str = "report"
 
     def __post_init__(self) -> None:
         _check_choice("method_verdict", self.method_verdict, VERDICTS)
         _check_choice("model_verdict", self.model_verdict, VERDICTS)
+        _check_choice("source", self.source, SOURCES)
 
     def shown(self, value: float | None) -> str:
         """``value`` [unit] to the digits the report prints ("-" when there is none)."""
@@ -1251,6 +1386,16 @@ class Claim:
         off = value - (limits.centre if limits.centre is not None
                        else min(max(value, limits.low), limits.high))
         return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
+
+
+def _check_explanation(name: str, pair: Any) -> tuple[float, str] | None:
+    """None, or a (value, cause) pair: a number and a string."""
+    if pair is None:
+        return None
+    if not (isinstance(pair, tuple) and len(pair) == 2):
+        raise ValueError(f"{name} must be a pair (value, cause); got {_describe(pair)}")
+    return (_check_real(name, pair[0], "its value"),
+            _check_type(name, pair[1], str, "(value, cause as a string)"))
 
 
 def _shown(value: float | None) -> str:
@@ -1279,53 +1424,61 @@ class Ledger:
 
     def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
             method: float | None, converged: float | None = None, *,
-            explained: tuple[float, str] | None = None, ruled_out: str = "",
-            inconsistent: str = "", about_method: bool = False, question: str = "",
-            note: str = "", applies: bool | None = None) -> None:
+            explained: tuple[float, str] | None = None,
+            model_explained: tuple[float, str] | None = None, ruled_out: str = "",
+            inconsistent: str = "", about_method: bool = False, given: str = "",
+            question: str = "", note: str = "", applies: bool | None = None,
+            source: str = "report") -> None:
         """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
 
         ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
-        for "n/a".  ``method``: ours by the report's method; ``converged``: the model's
-        converged value [unit].  ``explained=(value, cause)``: a computation that reproduces
-        the printed value and what it did differently; it is checked like ``method``, and a
-        difference it reproduces is "differs — explained".  ``ruled_out``: what was tried
-        when it stays unexplained.  ``inconsistent``: where the report contradicts itself.
-        ``about_method``: the claim is about the method (a step size), so the model verdict
-        is "n/a".  ``applies`` overrides the parameter comparison for a claim that rests on
-        fewer parameters.
+        when nothing is printed.  ``method``: ours by the report's method; ``converged``: the
+        model's converged value [unit].  ``explained=(value, cause)``: a computation that
+        reproduces the printed value and what it did differently; it is checked like
+        ``method``, and a difference it reproduces is "differs — explained".
+        ``model_explained``: the same for the model's verdict, when its cause is another.
+        ``ruled_out``: what was tried when it stays unexplained.  ``inconsistent``: where the
+        report contradicts itself.  ``about_method``: the claim is about the method (a step
+        size), so the model verdict is "n/a".  ``given``: why the value is an input of ours,
+        not a test (both verdicts "n/a").  ``applies`` overrides the parameter comparison for
+        a claim that rests on fewer parameters.  ``source``: where the printed value comes
+        from (:data:`SOURCES`).
         """
         for name, text in dict(id=id, section=section, claim=claim, unit=unit, note=note,
-                               ruled_out=ruled_out, inconsistent=inconsistent,
+                               ruled_out=ruled_out, inconsistent=inconsistent, given=given,
                                question=question).items():
             _check_type(name, text, str, "a string")
+        source = _check_choice("source", source, SOURCES)
         limits = None if report is None else agreement(report)
         method, converged = (None if v is None else _check_real(name, v) for name, v in
                              (("method", method), ("converged", converged)))
-        if explained is not None:
-            if not (isinstance(explained, tuple) and len(explained) == 2):
-                raise ValueError(f"explained must be a pair (value, cause); got {_describe(explained)}")
-            explained = (_check_real("explained", explained[0], "its value"),
-                         _check_type("explained", explained[1], str, "(value, cause as a string)"))
+        explained, model_explained = (_check_explanation(name, pair) for name, pair in
+                                      (("explained", explained),
+                                       ("model_explained", model_explained)))
         _check_type("about_method", about_method, bool, "True or False")
         if not (self.report_case if applies is None else _check_type("applies", applies, bool,
                                                                      "True, False or None")):
             limits, report = None, None
-        if limits is None:
             verdicts, causes = ["n/a", "n/a"], ["the run does not use the report's parameters"]
+        elif limits is None or given:
+            verdicts, causes = ["n/a", "n/a"], [given or "nothing printed to compare with"]
         elif inconsistent:
             verdicts, causes = ["report inconsistent"] * 2, [inconsistent]
         else:
+            method_agrees = method is not None and limits.low <= method <= limits.high
             verdicts, causes = [], []
             for value, is_model in ((method, False), (converged, True)):
-                method_agrees = method is not None and limits.low <= method <= limits.high
+                reason = model_explained if is_model and model_explained else explained
                 verdict, cause = self._verdict(limits, value, is_model and about_method,
-                                               is_model and method_agrees, explained, ruled_out,
+                                               is_model and method_agrees, reason, ruled_out,
                                                unit)
+                if is_model and model_explained and cause:
+                    cause = f"model: {cause}"
                 verdicts.append(verdict)
                 causes += [cause] if cause and cause not in causes else []
         self.rows = [r for r in self.rows if r.id != id] + [Claim(
             id, section, claim, unit, report, limits.rule if limits else "", method, converged,
-            *verdicts, "; ".join(causes), question, note)]
+            *verdicts, "; ".join(causes), question, note, source)]
 
     def _verdict(self, limits: Agreement, value: float | None, about_method: bool,
                  method_agrees: bool, explained: tuple[float, str] | None, ruled_out: str,
@@ -1378,7 +1531,7 @@ class Ledger:
         return "\n".join(lines)
 
     def _repr_markdown_(self) -> str:
-        lines = [f"*Precision rule.* {PRECISION_RULE}", "",
+        lines = [HOW_TO_READ, "",
                  "| " + " | ".join(self.HEADER) + " |", "|" + "---|" * len(self.HEADER)]
         for row in self._cells():
             row[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**" for v in row[7:9]]
@@ -1574,6 +1727,28 @@ def plot_direction_field(glider: Glider, V_range: tuple[float, float] = (10.0, 4
     labels = ["V falls, θ falls", "V falls, θ rises", "V rises, θ falls", "V rises, θ rises"]
     ax.legend(handles, labels, loc="upper right", fontsize="small", framealpha=0.8, frameon=True)
     ax.set(xlabel=LABELS["V"], ylabel=LABELS["theta"], xlim=V_range, ylim=theta_range)
+    return ax
+
+
+def plot_stability_region(method: str, ax: plt.Axes | None = None,
+                          re_range: tuple[float, float] = (-3.2, 1.0),
+                          im_range: tuple[float, float] = (-3.2, 3.2), **style: Any) -> plt.Axes:
+    """Shade the stability region of ``method`` ("euler" or "rk4") in the complex plane of
+    ``z = dt * lambda`` [-], where ``abs(amplification_factor) <= 1``, over ``re_range`` x
+    ``im_range``, its boundary drawn; ``style`` goes to the shading (``contourf``).
+    Returns the Axes.
+    """
+    method = _check_choice("method", method, METHODS)
+    re_range = _check_window("re_range", re_range, "(dimensionless)")
+    im_range = _check_window("im_range", im_range, "(dimensionless)")
+    ax = _axes(ax)
+    re, im = np.meshgrid(np.linspace(*re_range, 400), np.linspace(*im_range, 400))
+    size = np.abs(amplification_factor(method, re + 1j * im))
+    ax.contourf(re, im, size, levels=[0.0, 1.0], **{"colors": ["#cfe2f3"], **style})
+    ax.contour(re, im, size, levels=[1.0], colors="k", linewidths=1.0)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.axvline(0.0, color="0.5", lw=0.6)
+    ax.set(xlabel="Re(dt λ) (-)", ylabel="Im(dt λ) (-)", xlim=re_range, ylim=im_range)
     return ax
 
 

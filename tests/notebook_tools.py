@@ -480,6 +480,8 @@ def render(notebook: Path, report: Path, previous: Path | None = None,
     body, _ = _exporter("book.html.j2").from_notebook_node(nb, resources=resources)
     report.mkdir(parents=True, exist_ok=True)
     page = report / f"{notebook.stem}.html"
+    # The reproduction tables link the conclusions as JupyterLab sees them (from notebooks/).
+    body = body.replace('href="../build/report/index.html', 'href="index.html')
     page.write_text(CHAPTER_LINK.sub(r'href="\1.html\2"', body), encoding="utf-8")
     return page
 
@@ -580,27 +582,48 @@ def pins() -> list[tuple[str, str]]:
             not line.startswith("#")]
 
 
+#: The conclusions' sections: (title, the source of the printed values it holds, meaning).
 FINDINGS = (
-    ("The report is right", "the converged solution supports the printed value"),
-    ("The report is wrong, and why", "the model does not give the printed value; the cause"),
-    ("An artefact of Euler at 1/64 s", ("the report's method gives the printed value, the "
-     "converged solution does not")),
-    ("Questions the report leaves open", "what the report does not define or decide"),
+    ("The report is right", "report", "the converged solution supports the printed value"),
+    ("The report is wrong, and why", "report", "the model does not give the printed value; the cause"),
+    ("An artefact of Euler at 1/64 s", "report",
+     "the report's method gives the printed value, the converged solution does not"),
+    ("Questions the report leaves open", "report", "what the report does not define or decide"),
+    ("Published data against our refinement", "published",
+     ("not findings about the report: the refined model of 5 · Refinement (a drag polar fitted "
+      "to Table 2.1's L/D = 37) against the manufacturer's and XCSoar's figures for the real "
+      "Standard Cirrus, with the relative difference and what is left to explain it")),
 )
 
 
 def finding(row: dict) -> str | None:
-    """Which of FINDINGS a ledger row belongs to (a row with an open question goes there)."""
+    """Which of FINDINGS a ledger row belongs to: by its source first, then (report's
+    claims) by its verdicts; a row with an open question goes to the questions."""
+    method, model = row["method_verdict"], row["model_verdict"]
+    if method == model == "n/a" and not row.get("question"):
+        return None
+    if row.get("source", "report") == "published":
+        return FINDINGS[4][0]
     if row.get("question"):
         return FINDINGS[3][0]
-    method, model = row["method_verdict"], row["model_verdict"]
     if model == "reproduced" or (model == "n/a" and method == "reproduced"):
         return FINDINGS[0][0]
     if model.startswith("differs") and method == "reproduced":
         return FINDINGS[2][0]
-    if method == model == "n/a":
-        return None
     return FINDINGS[1][0]
+
+
+def relative_difference(row: dict) -> str:
+    """How far the model's value (else ours) lies from a published value or range, in per cent."""
+    value = row["converged"] if row["converged"] is not None else row["method"]
+    if value is None or not row.get("report"):
+        return ""
+    limits = gh.agreement(row["report"])
+    if limits.centre is None and limits.low <= value <= limits.high:
+        return f"within {row['report']}"
+    reference = (limits.centre if limits.centre is not None
+                 else min(max(value, limits.low), limits.high))
+    return f"{value / reference - 1:+.1%} from {row['report']} {row['unit']}"
 
 
 def _verdict_cell(claim: gh.Claim, which: str) -> str:
@@ -633,14 +656,18 @@ def write_index(build: Path) -> None:
                    f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
     out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
                       '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
-    out += ['<h2 id="conclusions">Conclusions: every finding, sorted</h2>']
-    for title, meaning in FINDINGS:
+    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by where its printed '
+               'value comes from</h2>')
+    for title, source, meaning in FINDINGS:
         rows = [(name, row) for name, row in all_rows if finding(row) == title]
-        out += [f"<h3>{html.escape(title)} ({len(rows)})</h3>", f"<p>{html.escape(meaning)}.</p>",
-                "<ul>"]
+        out += [f'<h3 data-source="{source}">{html.escape(title)} ({len(rows)})</h3>',
+                f"<p>{html.escape(meaning)}.</p>", "<ul>"]
         for name, row in rows:
             why = row["question"] or row["cause"] or row["note"]
-            out.append(f'<li><a href="#{name}-{row["id"]}">{html.escape(row["id"])}</a> '
+            if source == "published":
+                why = "; ".join(filter(None, (relative_difference(row), row["cause"], row["note"])))
+            out.append(f'<li data-source="{html.escape(row.get("source", "report"))}">'
+                       f'<a href="#{name}-{row["id"]}">{html.escape(row["id"])}</a> '
                        f"({html.escape(name)}, §{html.escape(row['section'])}) "
                        f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
                        + "</li>")
@@ -683,7 +710,8 @@ def write_index(build: Path) -> None:
     (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
     with (build / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
         fields = ["notebook", "id", "section", "claim", "unit", "report", "rule", "method",
-                  "converged", "method_verdict", "model_verdict", "cause", "question", "note"]
+                  "converged", "method_verdict", "model_verdict", "cause", "question", "note",
+                  "source"]
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
         for name, row in all_rows:

@@ -92,7 +92,7 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
     rows = json.loads(ledger.save().read_text(encoding="utf-8"))
     assert (rows[0]["method_verdict"], rows[0]["model_verdict"]) == ("reproduced", "differs — explained")
     assert {"id", "section", "claim", "unit", "report", "rule", "method", "converged",
-            "method_verdict", "model_verdict", "cause", "question", "note"} == set(rows[0])
+            "method_verdict", "model_verdict", "cause", "question", "note", "source"} == set(rows[0])
 
 
 def test_text_and_markdown_show_the_rule_and_every_row():
@@ -101,9 +101,10 @@ def test_text_and_markdown_show_the_rule_and_every_row():
     ledger.add("b", "2", "second | piped", "m", "1.0", 3.0)
     text, markdown = repr(ledger), ledger._repr_markdown_()
     assert "2 claims (report's method: 1 reproduced, 1 differs — unexplained; model: 2 n/a)" in text
-    assert gh.PRECISION_RULE in text and gh.PRECISION_RULE in markdown
+    assert gh.PRECISION_RULE in text
+    assert markdown.startswith(gh.HOW_TO_READ)  # the verdict words and the rule, linked
     assert "differs — unexplained (+2 m)" in text
-    assert markdown.count("\n") == 5
+    assert markdown.count("\n") == gh.HOW_TO_READ.count("\n") + 5
     assert "second \\| piped" in markdown
     assert "**differs — unexplained (+2 m)**" in markdown
 
@@ -121,3 +122,38 @@ def test_printed_values_apply_only_to_the_report_parameters():
     assert added("a", "1", "c", "m", "1.0", 1.0, ledger=other).method_verdict == "n/a"
     assert added("b", "1", "c", "m", "1.0", 1.0, ledger=other, applies=True).method_verdict == \
         "reproduced"
+
+
+def test_the_model_verdict_can_have_a_cause_of_its_own():
+    row = added("x", "4.4", "x", "m", "100446.31", 100611.65, 100680.39,
+                explained=(100446.308, "another start"),
+                model_explained=(100446.308, "another start, and Euler's error"))
+    assert (row.method_verdict, row.model_verdict) == ("differs — explained",) * 2
+    assert "another start: gives 100446.31 m" in row.cause
+    assert "model: another start, and Euler's error: gives 100446.31 m" in row.cause
+
+
+def test_a_model_explanation_that_misses_leaves_the_model_unexplained():
+    row = added("x", "4.4", "x", "m", "100446.31", 100611.65, 100680.39,
+                explained=(100446.308, "another start"), model_explained=(100500.0, "a guess"))
+    assert (row.method_verdict, row.model_verdict) == ("differs — explained",
+                                                       "differs — unexplained")
+
+
+def test_an_input_is_not_a_verdict():
+    row = added("R1", "pub.", "best L/D", "-", "36–38.5", 37.0, 37.0, given="fitted to 37")
+    assert (row.method_verdict, row.model_verdict) == ("n/a", "n/a")
+    assert row.cause == "fitted to 37"
+
+
+def test_nothing_printed_is_said_so():
+    row = added("M1", "4.4", "minimum flying speed", "m/s", None, 21.1, question="open")
+    assert (row.method_verdict, row.model_verdict) == ("n/a", "n/a")
+    assert row.cause == "nothing printed to compare with"
+
+
+def test_every_row_says_where_its_printed_value_comes_from():
+    assert added("a", "1", "c", "m", "1.0", 1.0).source == "report"
+    assert added("a", "1", "c", "m", "1.0", 1.0, source="published").source == "published"
+    with pytest.raises(ValueError, match="source must be one of"):
+        added("a", "1", "c", "m", "1.0", 1.0, source="wikipedia")

@@ -273,3 +273,40 @@ def test_the_page_check_finds_what_keeps_a_report_from_reading_as_a_book(tmp_pat
     assert "an image has no alt text" in problems
     assert f"no link to {stems[0]}.html" in problems and f"no link to {stems[2]}.html" in problems
     assert "notebook.css: loads something from the network" in problems
+
+
+def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
+    """Published data compared with our refinement is never a finding about the report."""
+    import dataclasses
+
+    from bs4 import BeautifulSoup
+
+    import glider_helpers as gh
+
+    ledger = gh.Ledger("05_refinement", method="Euler")
+    for source in gh.SOURCES:
+        ledger.add(f"{source}-right", "1", "agrees", "m", "1.0", 1.0, 1.0, source=source)
+        ledger.add(f"{source}-wrong", "1", "differs", "m", "1.0", 2.0, 2.0, source=source)
+        ledger.add(f"{source}-euler", "1", "artefact", "m", "1.0", 1.0, 2.0, source=source)
+        ledger.add(f"{source}-open", "1", "open", "m", "1.0", 1.0, 1.0, question="?",
+                   source=source)
+        ledger.add(f"{source}-input", "1", "an input", "m", "1.0", 1.0, 1.0, given="fitted",
+                   source=source)
+    (tmp_path / "ledger").mkdir()
+    (tmp_path / "ledger" / "05_refinement.json").write_text(
+        json.dumps([dataclasses.asdict(row) for row in ledger.rows]), encoding="utf-8")
+    notebook_tools.write_index(tmp_path)
+    soup = BeautifulSoup((tmp_path / "report" / "index.html").read_text(encoding="utf-8"),
+                         features="html.parser")
+    listed = {}
+    for heading in soup.find_all("h3", attrs={"data-source": True}):
+        items = heading.find_next_sibling("ul").find_all("li")
+        assert {item["data-source"] for item in items} <= {heading["data-source"]}, heading.text
+        listed.update({item.a.text: heading.text.split(" (")[0] for item in items})
+    assert listed == {
+        "report-right": "The report is right", "report-wrong": "The report is wrong, and why",
+        "report-euler": "An artefact of Euler at 1/64 s",
+        "report-open": "Questions the report leaves open",
+        **{f"published-{kind}": "Published data against our refinement"
+           for kind in ("right", "wrong", "euler", "open")},
+    }
