@@ -568,7 +568,7 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
                 f"steps dt = {dt:.6g} s, so round(t_end/dt) = {round(t_stop / dt)} steps were taken")
     step = f"t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step (dt = {dt:.6g} s)"
     if code == 1:
-        return (f"speed reaches zero at {step} would take it to V = {V_bad:.3g} m/s <= 0, where "
+        return (f"speed reaches zero after {step} would take it to V = {V_bad:.3g} m/s <= 0, where "
                 "the model is singular (dtheta/dt divides by V). The arrays end at the last "
                 "valid step. Near zero speed the exact path turns over very fast: use a smaller "
                 "dt, or gh.reference(), whose adaptive step follows the turn.")
@@ -781,7 +781,7 @@ def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float
     steps, rows, (done, code, V_bad) = _drive("euler", _slope(glider, "euler", variable), (V, theta, 0.0, 0.0), dt, n, 1)
     message = _stop_message(code, "euler", done * dt, dt, V_bad, t_end)
     if code == 1:  # the angle is held, so the full model's reason (dtheta/dt / V) does not apply
-        message = (f"speed reaches zero at t = {done * dt:.6g} s: the next Euler step (dt = "
+        message = (f"speed reaches zero after t = {done * dt:.6g} s: the next Euler step (dt = "
                    f"{dt:.6g} s) would take it to V = {V_bad:.3g} m/s <= 0. {_FROZEN_STOP}")
     return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)
 
@@ -1276,24 +1276,34 @@ VERDICTS = ("reproduced", "differs — explained", "differs — unexplained", "r
 #: Where a claim's printed value comes from: the report itself, or published data on the real
 #: glider that the refined model (05) is compared with -- never a finding about the report.
 SOURCES = ("report", "published")
+#: The most significant digits of a printed value that a verdict compares: a double holds
+#: 15 to 17, so the 16th and later printed digits (MathCAD prints 20) cannot be reproduced.
+MAX_DIGITS = 15
+#: The most significant digits a table shows of ours: our last bits are round-off.
+SHOWN_DIGITS = 12
 #: The one precision rule of every verdict, printed above every reproduction table.
 PRECISION_RULE = (
     "A printed value agrees when ours is within half a unit of its last printed digit "
-    "(50.83: ± 0.005); an 'about N' within half a unit of the last significant digit of N "
-    "(about 900: ± 50); a bound ('<= 0.1') or a range ('36–38.5') as stated. Both numbers are "
-    "shown to the digits the report prints.")
+    "(50.83: ± 0.005), at most the 15th significant digit (all a double holds); an 'about N' "
+    "within half a unit of the last significant digit of N (about 900: ± 50); a bound "
+    "('<= 0.1') or a range ('36–38.5') as stated. Both numbers are shown to the digits the "
+    "report prints.")
 #: Shown above every reproduction table: the verdict words and the precision rule, with the
 #: link to the conclusions (the book rewrites it to its own index page).
 HOW_TO_READ = (
-    "> **How to read this table.** Two verdicts per claim: ours by the report's method, and "
-    "the converged model. *reproduced*: it agrees with the printed value; *differs — "
-    "explained*: it does not, and a computation in this notebook reproduces the printed value "
-    "and names the cause; *differs — unexplained*: it does not, and the note lists what was "
-    "ruled out; *report inconsistent*: the report contradicts itself; *n/a*: nothing to "
-    "compare.<br>\n"
-    "> **Agrees** means within half a unit of the last printed digit (50.83: ± 0.005); "
-    "\"about N\" within half a unit of N's last significant digit (about 900: ± 50); a bound "
-    "or a range as stated.<br>\n"
+    "> **How to read this table.** Each row holds a printed value (*report*) and two of ours: "
+    "*ours* computes the claimed quantity the report's way (its method and step, where it has "
+    "one); *converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": "
+    "nothing to compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — "
+    "explained* (it does not, and a computation in this notebook reproduces the printed value: "
+    "the cause names it and ends \"gives\" that value); *differs — unexplained* (the note says "
+    "what was ruled out); *report inconsistent* (the report contradicts itself, so no value can "
+    "agree); *n/a* (nothing to compare: not the report's parameters, an input of ours, or "
+    "nothing printed). The signed number after \"differs\" is ours minus the printed value "
+    "(or beyond its range); \"open:\" marks a question the report leaves open.<br>\n"
+    "> **Agrees** means within half a unit of the last printed digit (50.83: ± 0.005; at most "
+    "15 significant digits, all a double holds); \"about N\" within half a unit of N's last "
+    "significant digit (about 900: ± 50); a bound or a range as stated.<br>\n"
     "> Every finding of the study, sorted by where its printed value comes from: the "
     "[conclusions](../build/report/index.html#conclusions) (`make report` writes them).")
 _NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
@@ -1328,7 +1338,13 @@ def agreement(report: str) -> Agreement:
     kind, number, upper = match.groups()
     mantissa, _, exponent = number.lower().partition("e")
     power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
+    significant = mantissa.lstrip("+-").replace(".", "").lstrip("0")
+    if len(significant) > MAX_DIGITS:  # digits a double cannot hold are not compared
+        power += len(significant) - MAX_DIGITS
     decimals = max(-power, 0, *(len(upper.partition(".")[2]) for _ in [upper] if upper))
+    # Shown: at most SHOWN_DIGITS significant digits, so that round-off is never printed.
+    leading = math.floor(math.log10(abs(float(number)))) if float(number) else 0
+    decimals = min(decimals, max(SHOWN_DIGITS - 1 - leading, 0))
     if upper or kind == "<= ":
         low = float(number) if upper else -math.inf
         return Agreement(low, float(upper or number), f"{'range' if upper else 'bound'} {report}",
@@ -1469,9 +1485,10 @@ class Ledger:
             verdicts, causes = [], []
             for value, is_model in ((method, False), (converged, True)):
                 reason = model_explained if is_model and model_explained else explained
+                # A model explanation of its own replaces "an artefact of the method".
+                artefact = is_model and method_agrees and not model_explained
                 verdict, cause = self._verdict(limits, value, is_model and about_method,
-                                               is_model and method_agrees, reason, ruled_out,
-                                               unit)
+                                               artefact, reason, ruled_out, unit)
                 if is_model and model_explained and cause:
                     cause = f"model: {cause}"
                 verdicts.append(verdict)

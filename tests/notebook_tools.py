@@ -584,10 +584,12 @@ def pins() -> list[tuple[str, str]]:
 
 #: The conclusions' sections: (title, the source of the printed values it holds, meaning).
 FINDINGS = (
-    ("The report is right", "report", "the converged solution supports the printed value"),
+    ("The report is right", "report",
+     "our computation (the converged solution, where there is one) supports the printed value"),
     ("The report is wrong, and why", "report", "the model does not give the printed value; the cause"),
     ("An artefact of Euler at 1/64 s", "report",
      "the report's method gives the printed value, the converged solution does not"),
+    ("The report contradicts itself", "report", "two places of the report give different values"),
     ("Questions the report leaves open", "report", "what the report does not define or decide"),
     ("Published data against our refinement", "published",
      ("not findings about the report: the refined model of 5 · Refinement (a drag polar fitted "
@@ -603,12 +605,14 @@ def finding(row: dict) -> str | None:
     if method == model == "n/a" and not row.get("question"):
         return None
     if row.get("source", "report") == "published":
-        return FINDINGS[4][0]
+        return FINDINGS[5][0]
     if row.get("question"):
+        return FINDINGS[4][0]
+    if model == "report inconsistent":
         return FINDINGS[3][0]
     if model == "reproduced" or (model == "n/a" and method == "reproduced"):
         return FINDINGS[0][0]
-    if model.startswith("differs") and method == "reproduced":
+    if model.startswith("differs") and method == "reproduced" and "an artefact of" in row["cause"]:
         return FINDINGS[2][0]
     return FINDINGS[1][0]
 

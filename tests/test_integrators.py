@@ -99,7 +99,7 @@ def test_slow_vertical_climb_stalls_with_a_message(glider, method):
     flight = gh.simulate(glider, *CLIMB, 10.0, 1 / 64, method)
     assert flight.status == "zero_speed"
     assert flight.t[-1] == pytest.approx(0.2, abs=0.02)
-    assert "speed reaches zero at t = " in flight.message
+    assert "speed reaches zero after t = " in flight.message
     assert "smaller dt" in flight.message
     for values in (flight.V, flight.theta, flight.x, flight.y):
         assert np.isfinite(values).all()

@@ -18,7 +18,9 @@ def added(*arguments, ledger=None, **keywords):
     ("printed", "low", "high"),
     [("50.83", 50.825, 50.835), ("-0.02702", -0.027025, -0.027015), ("30000", 29999.5, 30000.5),
      ("1.5e3", 1450.0, 1550.0), ("about 23.3", 23.25, 23.35), ("about 900", 850.0, 950.0),
-     ("about 30000", 25000.0, 35000.0), ("about 8", 7.5, 8.5), ("36–38.5", 36.0, 38.5)],
+     ("about 30000", 25000.0, 35000.0), ("about 8", 7.5, 8.5), ("36–38.5", 36.0, 38.5),
+     # MathCAD's 20 digits: compared to the 15th significant one, all a double holds.
+     ("0.53752823314043435729", 0.53752823314043385729, 0.53752823314043485729)],
 )
 def test_the_precision_rule(printed, low, high):
     limits = gh.agreement(printed)
@@ -157,3 +159,10 @@ def test_every_row_says_where_its_printed_value_comes_from():
     assert added("a", "1", "c", "m", "1.0", 1.0, source="published").source == "published"
     with pytest.raises(ValueError, match="source must be one of"):
         added("a", "1", "c", "m", "1.0", 1.0, source="wikipedia")
+
+
+def test_a_model_explanation_of_its_own_is_not_called_an_artefact_of_the_method():
+    row = added("P0", "4.5", "period", "s", "about 23.3", 23.33, 23.354,
+                model_explained=(23.33, "the count is too coarse"))
+    assert (row.method_verdict, row.model_verdict) == ("reproduced", "differs — explained")
+    assert "artefact" not in row.cause and "model: the count is too coarse" in row.cause

@@ -292,6 +292,8 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
                    source=source)
         ledger.add(f"{source}-input", "1", "an input", "m", "1.0", 1.0, 1.0, given="fitted",
                    source=source)
+        ledger.add(f"{source}-contradicts", "1", "two values", "m", "1.0", 2.0,
+                   inconsistent="text vs code", source=source)
     (tmp_path / "ledger").mkdir()
     (tmp_path / "ledger" / "05_refinement.json").write_text(
         json.dumps([dataclasses.asdict(row) for row in ledger.rows]), encoding="utf-8")
@@ -306,7 +308,8 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
     assert listed == {
         "report-right": "The report is right", "report-wrong": "The report is wrong, and why",
         "report-euler": "An artefact of Euler at 1/64 s",
+        "report-contradicts": "The report contradicts itself",
         "report-open": "Questions the report leaves open",
         **{f"published-{kind}": "Published data against our refinement"
-           for kind in ("right", "wrong", "euler", "open")},
+           for kind in ("right", "wrong", "euler", "open", "contradicts")},
     }
