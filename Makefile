@@ -21,8 +21,6 @@ export XDG_CACHE_HOME := $(CACHE)
 $(shell mkdir -p $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_RUNTIME_DIR))
 # make run hands these to Python through the environment; no shell ever re-reads them.
 export NB P
-# Unattended runs: explorers draw their default instead of starting widgets (see gh.explore).
-BATCH := GLIDER_BATCH=1
 TOOLS := $(BIN)/python tests/notebook_tools.py
 
 .PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep bench clean
@@ -33,10 +31,8 @@ help: ## List the targets
 $(STAMP): environment.txt
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r environment.txt
-	@# jsonschema imports rfc3987-syntax when it is there, which builds a grammar for ~1.3 s in
-	@# every process that reads a notebook (pytest, nbval, papermill); nothing here checks IRIs.
-	$(BIN)/python -m pip uninstall --quiet --yes rfc3987-syntax
+	@# The lock lists every package: --no-deps installs exactly it (see environment.txt).
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -r environment.txt
 	$(BIN)/python -m ipykernel install --sys-prefix --name $(KERNEL) --display-name "Python (glider)"
 	@# Put the project folder on the venv's path, so notebooks (run in notebooks/) import the helper.
 	$(BIN)/python -c 'import site, sys; open(site.getsitepackages()[0] + "/glider_project.pth", "w").write(sys.argv[1] + "\n")' "$(CURDIR)"
@@ -58,13 +54,8 @@ test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output 
 test-probe: $(STAMP) ## nbval with the last bits of the arithmetic moved: every output as stored, no round-off printed
 	$(TOOLS) nbval --probe $(NOTEBOOKS)
 
-notebooks: $(STAMP) ## Re-execute every notebook in place from a clean kernel (stored outputs)
-	@for nb in $(NOTEBOOKS); do \
-	  echo "== $$nb"; \
-	  $(BATCH) GLIDER_BUILD=$(CURDIR)/build/stored $(BIN)/papermill "$$nb" "$$nb" --cwd notebooks \
-	    -k $(KERNEL) --execution-timeout 900 --progress-bar || exit 1; \
-	  $(TOOLS) normalize "$$nb" || exit 1; \
-	done
+notebooks: $(STAMP) ## Re-execute every notebook from a clean kernel and store it (a failure stores none)
+	$(TOOLS) notebooks
 
 lab: $(STAMP) ## Start JupyterLab on notebooks/
 	$(BIN)/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root)

@@ -1,33 +1,21 @@
 """Point-mass glider model of the 2017 MathMod report, written once in sympy.
 
-The report (Chapter 2, equations 2.1-2.4) models a glider as a point mass in a
-vertical plane::
+The report (Chapter 2, equations 2.1-2.4) models a glider as a point mass in a vertical
+plane: speed ``V`` [m/s], flight-path angle ``theta`` [rad] (the angle of the velocity above
+the horizon), horizontal position ``x`` and height ``y`` [m], time in s.  Its parameters are
+the table :data:`PARAMETERS` (symbol, name, unit, accepted range, default).  Everything
+numeric -- the right-hand side the integrators use, the equilibrium, the Jacobian and its
+eigenvalues -- is derived from the sympy expressions in :data:`MODEL`.  Import it as
+``import glider_helpers as gh``.
 
-    m dV/dt     = -C_D V**2 - m g sin(theta)          (2.1)
-    m V dtheta/dt = C_L V**2 - m g cos(theta)         (2.2)
-    dx/dt = V cos(theta)                              (2.3)
-    dy/dt = V sin(theta)                              (2.4)
-
-with speed ``V`` [m/s], flight-path angle ``theta`` [rad] (the angle of the velocity above
-the horizon, positive climbing), horizontal position ``x`` [m] and height ``y`` [m].  ``C_D``
-and ``C_L`` are the report's *lumped* coefficients in kg/m (a force is ``C * V**2``), ``m`` is
-the mass [kg] and ``g`` the gravitational acceleration [m/s**2].  Time is in s.
-
-Everything numeric in this module -- the right-hand side used by the integrators, the
-equilibrium, the Jacobian and its eigenvalues -- is derived from the sympy expressions in
-:data:`MODEL`, so the model is changed in one place.  Import it as ``import glider_helpers as gh``.
+Read top to bottom: 1. the model; 2. the glider; 3. the two steps and the loop of one flight;
+4. ``simulate`` and ``reference``; 5. equilibrium, Jacobian, eigenvalues -- the core.  Then
+the machinery: 6. batches, limits and messages; 7. analysis; 8. refinement (Chapter 6);
+9. the reproduction ledger; 10. plots; 11. the input checks.
 
 Every public function checks its input: a bad value raises a ``ValueError`` that names the
 parameter and the accepted range; a flight that leaves the model (its speed would reach zero,
-or its state stops being finite) ends with a status and a message, never with NaN, inf or a
-warning.  Every verdict of the reproduction ledger follows one precision rule
-(:data:`PRECISION_RULE`): a printed value agrees when ours is within half a unit of its last
-printed digit; an "about N" within half a unit of the last significant digit of N; a bound or
-a range as stated.
-
-The module reads top to bottom: the model (sympy) -> input checks -> flights (steps, driver,
-reference) -> analysis -> refinement (drag polar, sailplane, touchdown) -> reproduction
-ledger -> plots.
+or its state stops being finite) ends with a status and a message, never NaN, inf or a warning.
 """
 
 from __future__ import annotations
@@ -52,61 +40,69 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
-    "BUILD", "MODEL", "PRECISION_RULE", "RHO_SEA_LEVEL", "VERDICTS", "Claim", "DragPolar",
-    "Flight", "Glider", "Ledger", "Sailplane", "agreement", "amplification_factor",
-    "damping_ratio", "describe_figure", "eigenvalues", "equilibrium", "euler_step", "explore",
-    "fit_damped_oscillation", "frozen_equation", "halve_until", "jacobian", "lumped",
+    "BUILD", "HOW_TO_READ", "MODEL", "PARAMETERS", "PRECISION_RULE", "RHO_SEA_LEVEL", "SOURCES",
+    "VERDICTS", "Claim", "DragPolar", "Flight", "Glider", "Ledger", "Parameter", "Sailplane",
+    "agreement", "amplification_factor", "damping_ratio", "derive_model", "describe_figure",
+    "eigenvalues", "equilibrium", "euler_step", "explore", "fit_damped_oscillation",
+    "frozen_equation", "glider_class", "halve_until", "jacobian", "lumped",
     "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
     "phugoid_period", "plot_direction_field", "plot_phase", "plot_stability_region",
-    "plot_time_series", "plot_trajectory", "printed", "reference", "rhs", "rk4_step",
-    "save_figure", "simulate", "stability_limit", "stall_speed", "touchdown", "use_style",
-    "velocity_peaks", "wrap_angle",
+    "plot_time_series", "plot_trajectory", "printed", "reference", "report_rates", "rhs",
+    "rk4_step", "save_figure", "simulate", "slope", "stability_limit", "stall_speed",
+    "touchdown", "use_style", "velocity_peaks", "wrap_angle",
 ]
 
-#: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
-#: speed to V <= 0 where the model is singular, or the state stopped being finite.
-STATUSES = ("ok", "zero_speed", "diverged")
-METHODS = ("euler", "rk4")
-METHOD_NAMES = {"euler": "Euler", "rk4": "RK4", "dop853": "DOP853"}
-#: Right-hand-side evaluations per fixed step of each method.
-EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
-#: Largest memory [bytes] that one flight computation may need.
-MAX_MEMORY_BYTES = 1 << 30
-#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
-MAX_FLIGHT_STEPS = 200_000_000
-#: Largest number of right-hand-side evaluations of one converged solution.
-MAX_REFERENCE_EVALUATIONS = 5_000_000
-#: Accepted range of m, g and C_L, and the upper end for C_D: within it no quantity the
-#: model derives (V_eq, the Jacobian, its eigenvalues) overflows.
-PARAMETER_RANGE = (1e-12, 1e12)
 
-# The round-off probe (tests/notebook_tools.py probe) sets this: g is then scaled by
-# 1 + 2**-48, which moves only the last bits of every result, so that a stored output
-# printing round-off shows up as a changed number.
-_G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in ("", "0") else 1.0
+# 1. The model.
+class Parameter(NamedTuple):
+    """One parameter of the model: its sympy ``symbol`` name, its ``field`` name on a
+    :class:`Glider`, ``unit``, accepted range ``[low, high]`` and ``default``."""
+
+    symbol: str
+    field: str
+    unit: str
+    low: float
+    high: float
+    default: float
 
 
-# 1. The model, symbolically.
-#    Equations 2.1-2.4 in sympy and what sympy derives from them; uses nothing else here.
+#: The report's parameters, written once; Glider's fields, checks and value order follow.
+#: Within these ranges nothing the model derives overflows.  Defaults: the report's Cirrus.
+PARAMETERS = (
+    Parameter("m", "m", "kg", 1e-12, 1e12, 390.0),  # mass, Table 2.1
+    Parameter("g", "g", "m/s**2", 1e-12, 1e12, 9.81),  # gravitational acceleration
+    Parameter("C_D", "CD", "kg/m", 0.0, 1e12, 0.04),  # lumped drag: drag = C_D V**2
+    Parameter("C_L", "CL", "kg/m", 1e-12, 1e12, 1.48),  # lumped lift: lift = C_L V**2
+)
+
+
+def report_rates(V: sp.Expr, theta: sp.Expr, m: sp.Expr, g: sp.Expr, C_D: sp.Expr,
+                 C_L: sp.Expr) -> tuple[sp.Expr, ...]:
+    """Equations 2.1-2.4 of the report: ``(dV/dt, dtheta/dt, dx/dt, dy/dt)``."""
+    return ((-C_D * V**2 - m * g * sp.sin(theta)) / m,  # 2.1: m dV/dt = -D - m g sin(theta)
+            (C_L * V**2 - m * g * sp.cos(theta)) / (m * V),  # 2.2: m V dtheta/dt = L - ...
+            V * sp.cos(theta),  # 2.3
+            V * sp.sin(theta))  # 2.4
+
+
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:
-    """The report's equations 2.1-2.4 and what sympy derives from them: the ``state`` symbols
-    ``(V, theta, x, y)``, the ``parameters`` ``(m, g, C_D, C_L)``, ``rhs``,
-    ``V_squared_on_theta_nullcline``, the steady glide ``theta_eq``, ``V_eq``, and the
-    ``jacobian`` of (dV/dt, dtheta/dt) in (V, theta), also at the steady glide (``jacobian_eq``).
+    """Equations of motion and what sympy derives from them: the ``state`` symbols
+    ``(V, theta, x, y)``, the ``parameters`` (of ``table``), ``rhs``, the steady glide
+    ``theta_eq``, ``V_eq``, and the ``jacobian`` of (dV/dt, dtheta/dt) in (V, theta), also at
+    the steady glide (``jacobian_eq``).  ``MODEL.V``, ``MODEL.C_L``: a symbol by its name.
     """
 
+    table: tuple[Parameter, ...]
     state: tuple[sp.Symbol, ...]
     parameters: tuple[sp.Symbol, ...]
-    rhs: sp.Matrix
-    V_squared_on_theta_nullcline: sp.Expr
+    rhs: sp.ImmutableMatrix
     theta_eq: sp.Expr
     V_eq: sp.Expr
-    jacobian: sp.Matrix
-    jacobian_eq: sp.Matrix
+    jacobian: sp.ImmutableMatrix
+    jacobian_eq: sp.ImmutableMatrix
 
     def __getattr__(self, name: str) -> sp.Symbol:
-        """A state or parameter symbol by its name: ``MODEL.V``, ``MODEL.C_L``."""
         for symbol in (*self.state, *self.parameters):
             if symbol.name == name:
                 return symbol
@@ -124,35 +120,42 @@ class SymbolicModel:
         ]
 
 
-def _derive_model() -> SymbolicModel:
-    """Write equations 2.1-2.4 and let sympy derive the equilibrium and Jacobian."""
+def derive_model(rates: Callable[..., tuple] = report_rates,
+                 table: tuple[Parameter, ...] = PARAMETERS) -> SymbolicModel:
+    """The model of ``rates`` (a function of V, theta and the ``table``'s symbols by name,
+    returning the four rates) with its steady glide and Jacobian, derived by sympy."""
     V = sp.Symbol("V", positive=True)
     theta, x, y = sp.symbols("theta x y", real=True)
-    m, g, C_D, C_L = sp.symbols("m g C_D C_L", positive=True)
+    parameters = {p.symbol: sp.Symbol(p.symbol, positive=True) for p in table}
+    rhs = sp.ImmutableMatrix(rates(V, theta, **parameters))
+    defaults = {parameters[p.symbol]: p.default for p in table}
+    V_eq, theta_eq = _steady_glide(rhs, V, theta, defaults)
+    jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
+    jacobian_eq = sp.ImmutableMatrix(sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq})))
+    return SymbolicModel(table, (V, theta, x, y), tuple(parameters.values()), rhs, theta_eq,
+                         V_eq, jacobian, jacobian_eq)
 
-    # The model is these four lines; everything below is derived from them.
-    dV = (-C_D * V**2 - m * g * sp.sin(theta)) / m
-    dtheta = (C_L * V**2 - m * g * sp.cos(theta)) / (m * V)
-    dx = V * sp.cos(theta)
-    dy = V * sp.sin(theta)
 
-    # dtheta/dt = 0 fixes V**2 as a function of theta ...
-    (V2,) = sp.solve(sp.numer(sp.together(dtheta)), V**2)
-    # ... and dV/dt = 0 on that curve fixes theta.  Dividing by cos(theta) is
-    # allowed because V**2 > 0 needs cos(theta) > 0 on the theta nullcline.
-    on_nullcline = sp.numer(sp.together(dV)).subs(V**2, V2)
-    (theta_eq,) = sp.solve(sp.simplify(on_nullcline / sp.cos(theta)), theta)
-    V_eq = sp.simplify(sp.sqrt(V2.subs(theta, theta_eq)))
-
-    jac = sp.Matrix([dV, dtheta]).jacobian([V, theta])
-    jac_eq = sp.simplify(jac.subs({V: V_eq, theta: theta_eq}))
-    return SymbolicModel(state=(V, theta, x, y), parameters=(m, g, C_D, C_L),
-                         rhs=sp.Matrix([dV, dtheta, dx, dy]), V_squared_on_theta_nullcline=V2,
-                         theta_eq=theta_eq, V_eq=V_eq, jacobian=jac, jacobian_eq=jac_eq)
+def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol,
+                  defaults: dict) -> tuple[sp.Expr, sp.Expr]:
+    """Where dV/dt = dtheta/dt = 0, by elimination rather than a recipe for these equations:
+    with w = V**2, s = sin(theta), c = cos(theta) and s**2 + c**2 = 1 the rates' numerators
+    are polynomials; of their roots, the one that glides forward (w > 0, c > 0) at the
+    ``defaults`` is the steady glide."""
+    w = sp.Symbol("w", positive=True)
+    s, c = sp.symbols("s c", real=True)
+    polynomials = [sp.expand(sp.numer(sp.together(rate)).subs(
+        {sp.sin(theta): s, sp.cos(theta): c}).subs(V, sp.sqrt(w))) for rate in rhs[:2]]
+    roots = sp.solve([*polynomials, s**2 + c**2 - 1], [w, s, c], dict=True)
+    for root in roots:
+        w_value, c_value = (complex(root[u].subs(defaults)) for u in (w, c))
+        if abs(w_value.imag) < 1e-12 < w_value.real and c_value.real > 0:
+            return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
+    raise ValueError(f"rates must have a steady glide (V > 0, forward); sympy found {roots}")
 
 
 #: The report's model and its sympy derivations (built once at import).
-MODEL = _derive_model()
+MODEL = derive_model()
 
 
 class _SquarePrinter(PythonCodePrinter):
@@ -167,141 +170,52 @@ class _SquarePrinter(PythonCodePrinter):
 
 
 @cache
-def _lambdified(what: str, module: str = "math") -> Callable[..., Any]:
-    """A function lambdified from MODEL: ``"rhs"`` (``f(V, theta, x, y, m, g, C_D, C_L)``),
+def _compiled(model: SymbolicModel, what: str, module: str = "math") -> Callable[..., Any]:
+    """``model`` lambdified once: ``"rhs"`` as ``f(V, theta, x, y, <parameters>)``,
     ``"rhs V"``/``"rhs theta"`` (only that variable moves), ``"equilibrium"``
-    (``f(m, g, C_D, C_L)``) or ``"jacobian"`` (``f(m, g, C_D, C_L, V, theta)``),
-    for ``module`` "math" (floats) or "numpy" (arrays).
-    """
-    state = MODEL.state
+    (``f(<parameters>)``) or ``"jacobian"`` (``f(V, theta, <parameters>)``), for ``module``
+    "math" (floats) or "numpy" (arrays)."""
+    state, parameters = model.state, model.parameters
     if what == "equilibrium":
-        return sp.lambdify(MODEL.parameters, (MODEL.V_eq, MODEL.theta_eq), module)
+        return sp.lambdify(parameters, (model.V_eq, model.theta_eq), module)
     if what == "jacobian":
-        return sp.lambdify((*MODEL.parameters, *state[:2]), MODEL.jacobian.tolist(), module)
-    rows = list(MODEL.rhs)
+        return sp.lambdify((*state[:2], *parameters), model.jacobian.tolist(), module)
+    rows = list(model.rhs)
     if what != "rhs":
         moving = 0 if what == "rhs V" else 1
         rows = [row if k == moving else sp.S.Zero for k, row in enumerate(rows)]
     printer = _SquarePrinter({"fully_qualified_modules": False, "inline": True,
                               "allow_unknown_functions": True, "user_functions": {}})
-    return sp.lambdify((*state, *MODEL.parameters), tuple(rows), module, cse=True, printer=printer)
+    return sp.lambdify((*state, *parameters), tuple(rows), module, cse=True, printer=printer)
 
 
-# 2. Input checks.
-#    Turn every bad value into a ValueError naming the parameter and its range.
-def _describe(value: Any) -> str:
-    text = repr(value)
-    return f"{text[:60]}{'...' if len(text) > 60 else ''} (a {type(value).__name__})"
+# The round-off probe (tests/notebook_tools.py probe) sets this: g is then scaled by
+# 1 + 2**-48, which moves only the last bits of every result, so that a stored output
+# printing round-off shows up as a changed number.
+_G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in ("", "0") else 1.0
 
 
-def _check_real(name: str, value: Any, rule: str = "") -> float:
-    """Return ``value`` as a finite float or raise a ValueError naming ``name``."""
-    rule = f" ({rule})" if rule else ""
-    if isinstance(value, str):
-        try:
-            float(value)
-        except ValueError:
-            hint = ""
-        else:
-            hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill "
-                    f"use -p {name} {value}, not -r")
-        raise ValueError(f"{name} must be a number{rule}, not the string {value!r}{hint}")
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number{rule}; got {_describe(value)}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be a finite number{rule}; got {number!r}")
-    return number
+# 2. The glider.
+class _GliderBehaviour:
+    """What every glider class of :func:`glider_class` does besides holding its fields."""
 
-
-def _check_range(name: str, value: Any, unit: str = "", *, above: float | None = None,
-                 at_least: float | None = None, at_most: float | None = None) -> float:
-    """A finite float within an open (``above``) or closed lower bound and a closed upper one."""
-    low, open_low = (above, True) if above is not None else (at_least, False)
-    if low is not None:
-        rule = (f"in {'(' if open_low else '['}{low:g}, {at_most:g}]" if at_most is not None
-                else f"{'>' if open_low else '>='} {low:g}")
-    else:
-        rule = f"<= {at_most:g}" if at_most is not None else "in" if unit else ""
-    rule = f"{rule} {unit}".strip()
-    number = _check_real(name, value, rule)
-    if ((above is not None and not number > above) or (at_least is not None and number < at_least)
-            or (at_most is not None and number > at_most)):
-        raise ValueError(f"{name} must be {rule}; got {number:g}")
-    return number
-
-
-def _check_values(name: str, value: Any, unit: str = "", *, positive: bool = False) -> Any:
-    """A number, or an array of numbers, all finite (and > 0 when ``positive``)."""
-    rule = f"> 0 {unit}".strip() if positive else (f"in {unit}" if unit else "")
-    if not isinstance(value, np.ndarray | list | tuple):
-        return _check_range(name, value, unit, above=0.0) if positive else _check_real(
-            name, value, rule)
-    try:
-        array = np.asarray(value)
-    except ValueError:
-        raise ValueError(f"{name} must be a number or an array of numbers; "
-                         f"got {_describe(value)}") from None
-    if array.size == 0 or array.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must hold numbers ({rule}); got {_describe(value)}")
-    array = array.astype(float)
-    bad = ~np.isfinite(array) | ((array <= 0) if positive else False)
-    if bad.any():
-        index = tuple(int(i[0]) for i in np.nonzero(bad))
-        raise ValueError(f"{name}{list(index)} must be a finite number ({rule}); "
-                         f"got {array[index]!r}")
-    return array
-
-
-def _check_type(name: str, value: Any, kind: type, what: str) -> Any:
-    if not isinstance(value, kind):
-        raise ValueError(f"{name} must be {what}; got {_describe(value)}")
-    return value
-
-
-def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise ValueError(f"{name} must be one of {choices}; got {_describe(value)}")
-    return value
-
-
-def _check_name(name: str, value: Any) -> str:
-    """A file stem that stays in its folder: letters, digits, '_', '-', '.' (not leading)."""
-    if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}", value):
-        raise ValueError(f"{name} must be a file name of letters, digits, '_', '-' and '.' "
-                         f"(no '/' or leading '.'); got {_describe(value)}")
-    return value
-
-
-# 3. Flights.
-#    The glider's parameters, the two integrators, the one fixed-step driver and
-#    the converged reference; the slopes come from section 1's lambdified model.
-@dataclasses.dataclass(frozen=True)
-class Glider:
-    """Mass m [kg], gravity g [m/s**2] and lumped coefficients CD, CL [kg/m] of one glider.
-
-    m, g and CL in [1e-12, 1e12], CD in [0, 1e12]: within these nothing the model derives
-    overflows.  The defaults are the report's Cirrus (390 kg, C_D = 0.04, C_L = 1.48).
-    """
-
-    m: float = 390.0
-    g: float = 9.81
-    CD: float = 0.04
-    CL: float = 1.48
+    model: SymbolicModel
 
     def __post_init__(self) -> None:
-        low, high = PARAMETER_RANGE
-        for name, unit, lowest in (("m", "kg", low), ("g", "m/s**2", low), ("CD", "kg/m", 0.0),
-                                   ("CL", "kg/m", low)):
-            value = _check_range(name, getattr(self, name), unit, at_least=lowest, at_most=high)
-            object.__setattr__(self, name, value)
+        for p in self.model.table:
+            value = _real(p.field, getattr(self, p.field), p.unit, at_least=p.low, at_most=p.high)
+            object.__setattr__(self, p.field, value)
 
     @property
-    def values(self) -> tuple[float, float, float, float]:
-        """``(m, g, CD, CL)`` in the order of :attr:`SymbolicModel.parameters`."""
-        return (self.m, self.g * _G_SCALE, self.CD, self.CL)
+    def arguments(self) -> dict[str, float]:
+        """The parameters by their symbols' names, as the lambdified model takes them."""
+        return {p.symbol: getattr(self, p.field) * (_G_SCALE if p.symbol == "g" else 1.0)
+                for p in self.model.table}
+
+    @property
+    def substitutions(self) -> dict[sp.Symbol, float]:
+        """The parameters by their sympy symbols, for ``expression.subs``."""
+        return dict(zip(self.model.parameters, self.arguments.values(), strict=True))
 
     @property
     def lift_to_drag(self) -> float:
@@ -311,12 +225,48 @@ class Glider:
         return self.CL / self.CD
 
 
+def glider_class(model: SymbolicModel, name: str = "Glider") -> type:
+    """A frozen dataclass with one field per parameter of ``model.table`` (its default, its
+    range checked on creation), the parameters bound for the model's functions."""
+    fields = [(p.field, float, dataclasses.field(default=p.default)) for p in model.table]
+    cls = dataclasses.make_dataclass(name, fields, bases=(_GliderBehaviour,), frozen=True,
+                                     namespace={"model": model, "__module__": __name__})
+    rows = "\n".join(f"    {p.field}: {p.symbol} [{p.unit}] in [{p.low:g}, {p.high:g}], default "
+                     f"{p.default:g}" for p in model.table)
+    cls.__doc__ = f"One glider of the model: its parameters, checked on creation.\n\n{rows}\n"
+    return cls
+
+
+#: The report's glider: ``Glider(m=390.0, g=9.81, CD=0.04, CL=1.48)`` (the defaults).
+Glider = glider_class(MODEL)
+
+
+def slope(glider: Any, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
+    """The right-hand side of ``glider``'s model as ``f(V, theta, x, y)`` -> the four rates,
+    for floats (``module="math"``) or arrays ("numpy"); ``moving`` ("V" or "theta") holds the
+    other variables still (the report's §3.1)."""
+    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    function = _compiled(glider.model, "rhs" if moving is None else f"rhs {moving}", module)
+    return _bind(function, glider.arguments)
+
+
+def _bind(function: Callable[..., Any], arguments: dict[str, float]) -> Callable[..., Any]:
+    """``function(V, theta, x, y, **arguments)`` as ``f(V, theta, x, y)``: the arguments become
+    the defaults of a copy of the function.  Measured on the §4.4 flight (128 000 Euler steps):
+    0.065 s this way, 0.072 s through a closure, 0.102 s through functools.partial; the closure
+    would take the Euler floor (4x the report's loop) from 4.5x to about 4.1x."""
+    names = function.__code__.co_varnames[4:function.__code__.co_argcount]
+    return types.FunctionType(function.__code__, function.__globals__, "slope",
+                              tuple(arguments[name] for name in names))
+
+
+# 3. The two steps, and the loop of one flight.
 def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
 
     Every variable moves by ``dt`` [s] times its slope at the old state.  ``f`` returns the
     four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``, floats or arrays; the
-    result is the state ``dt`` later.  No checks: the driver checks every state it accepts.
+    result is the state ``dt`` later.  No checks: the loop checks every state it accepts.
     """
     V, theta, x, y = state
     dV, dtheta, dx, dy = f(V, theta, x, y)
@@ -344,151 +294,360 @@ def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
 
 
 STEPS = {"euler": euler_step, "rk4": rk4_step}
+#: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
+#: speed to V <= 0 where the model is singular, or the state stopped being finite.
+STATUSES = ("ok", "zero_speed", "diverged")
 
 
 class _LeftModel(Exception):
-    """A single flight's stage left the model: a non-finite state, or else V <= 0."""
+    """A state outside the model: ``code`` 1 (zero speed: finite, V <= 0) or 2 (diverged)."""
 
-    def __init__(self, finite: bool, V: float) -> None:
+    def __init__(self, V: float, theta: float) -> None:
         super().__init__(V)
-        self.status = 1 if finite else 2  # index into STATUSES
-        self.V = V if finite else 0.0
+        finite = math.isfinite(V) and math.isfinite(theta)
+        self.code, self.V = (1, V) if finite else (2, 0.0)
 
 
-def _bound(glider: Glider, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
-    """The lambdified right-hand side as ``f(V, theta, x, y)``, the parameters bound as the
-    defaults of a copy of the one lambdified function (cheaper to call than a partial).
+def _inside(V: float, theta: float, solver: bool = False) -> None:
+    """Raise :class:`_LeftModel` unless ``0 < V < inf`` and theta is finite; for the adaptive
+    ``solver``, V < 0 is let through (it rejects such a step, and its event finds V = 0).
+    (x and y need no test: while V and theta are finite and t_end <= 1e9 s, they cannot
+    overflow.)"""
+    if not ((0.0 < V < math.inf or (solver and -math.inf < V < 0.0)) and math.isfinite(theta)):
+        raise _LeftModel(V, theta)
+
+
+def _guarded(f: Callable[..., Any]) -> Callable[..., Any]:
+    """``f`` that first checks the state it is asked for (RK4's stages may leave the model)."""
+    def checked(V: float, theta: float, x: float, y: float) -> Any:
+        _inside(V, theta)
+        return f(V, theta, x, y)
+
+    return checked
+
+
+class _Stop(NamedTuple):
+    """How a flight ended: ``steps`` taken, status ``code`` (index into STATUSES), and the
+    speed ``V`` [m/s] that left the model (arrays for a batch)."""
+
+    steps: Any
+    code: Any
+    V: Any
+
+
+def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: float, n: int,
+         every: int) -> tuple[np.ndarray, np.ndarray, _Stop]:
+    """Up to ``n`` steps of one flight from ``state``: take a step, check it, keep it.
+
+    Keeps every ``every``-th state and the last; a step that leaves the model ends the flight
+    at the last valid state.  Returns the kept step numbers, the kept states ((kept, 4)) and
+    the :class:`_Stop`.
     """
-    function = _lambdified("rhs" if moving is None else f"rhs {moving}", module)
-    return types.FunctionType(function.__code__, function.__globals__, "slope", glider.values)
-
-
-def _slope(glider: Glider, kind: str = "flight", moving: str | None = None) -> Callable[..., Any]:
-    """The right-hand side as ``f(V, theta, x, y)`` for one kind of caller.
-
-    ``"flight"``: floats, each stage checked before it is evaluated (``_LeftModel``); ``"euler"``:
-    unchecked (Euler only evaluates states the driver accepted); ``"batch"``: arrays, every stage
-    kept in ``f.stages`` for the driver to check; ``"solver"``: for DOP853, stages at V < 0 are
-    evaluated so that the solver rejects the step.  ``moving`` ("V"/"theta") freezes the other.
-    """
-    rhs_numbers = _bound(glider, "numpy" if kind == "batch" else "math", moving)
-    if kind == "euler":
-        return rhs_numbers
-    if kind == "batch":
-        def f(V: Any, theta: Any, x: Any, y: Any) -> Any:
-            f.stages.append((V, theta))
-            return rhs_numbers(V, theta, x, y)
-
-        f.stages = []
-        return f
-    lowest = -math.inf if kind == "solver" else 0.0
-
-    def f(V: float, theta: float, x: float, y: float) -> Any:
-        if not (lowest < V < math.inf and V != 0.0 and theta - theta == 0.0):
-            raise _LeftModel(V - V == 0.0 and theta - theta == 0.0, V)
-        return rhs_numbers(V, theta, x, y)
-
-    return f
-
-
-def _drive(method: str, f: Callable[..., Any], state: tuple, dt: float, n: int, every: int,
-           batch: bool = False) -> tuple[np.ndarray, Any, Any]:
-    """Up to ``n`` fixed steps of ``method`` from ``state``: the loop behind every flight.
-
-    ``state`` is four floats, or four arrays for a batch (stopped members keep their last valid
-    state).  Keeps every ``every``-th step and the last; returns the kept steps, the kept states
-    (a (kept, 4) array for one flight, a list of 4-tuples of arrays for a batch)
-    and the stop: ``(step, status code, V)`` (arrays for a batch)."""
-    step = STEPS[method]
-    # A single flight keeps raw doubles, not a tuple per step: a quarter of the memory and
-    # nothing for the garbage collector to scan (a tenth faster at every step kept).
-    rows = [state] if batch else array.array("d", state)
-    keep = rows.append if batch else rows.extend
-    if batch:
-        alive = np.ones(np.shape(state[0]), dtype=bool)
-        stop = [np.full(alive.shape, n), np.zeros(alive.shape, np.int8), np.zeros(alive.shape)]
-        final = [np.array(u) for u in state]
-    else:
-        stop = [n, 0, 0.0]
+    kept = array.array("d", state)  # raw doubles: a quarter of the memory of a tuple per step
+    stop = _Stop(n, 0, 0.0)
     for i in range(1, n + 1):
         try:
-            V, theta, _, _ = new = step(f, state, dt)
-        except _LeftModel as left:  # one flight: a stage left the model
-            stop = [i - 1, left.status, left.V]
-            break
-        if batch:
-            new = _sort_out(i, state, new, f.stages, alive, stop, final)
-        elif not (0.0 < V < math.inf and theta - theta == 0.0):
-            # x and y need no test: while V and theta are finite and t_end <= 1e9 s
-            # (checked by _plan), V*V is finite, so V < 1.4e154 and x, y cannot overflow.
-            left = _LeftModel(V - V == theta - theta == 0.0, V)
-            stop = [i - 1, left.status, left.V]
+            new = step(f, state, dt)
+            _inside(new[0], new[1])
+        except _LeftModel as left:
+            stop = _Stop(i - 1, left.code, left.V)
             break
         state = new
         if i % every == 0:
-            keep(state)
-    steps = np.arange(len(rows) if batch else len(rows) // 4) * every
-    done = n if batch else stop[0]
-    if steps[-1] != done:
-        steps = np.append(steps, done)
-        keep(state)
-    if batch:
-        for kept, now in zip(final, state, strict=True):
-            kept[alive] = now[alive]
-        stop.append(final)
-    else:
-        rows = np.frombuffer(rows).reshape(-1, 4)
-    return steps, rows, stop
+            kept.extend(state)
+    steps = np.arange(len(kept) // 4) * every
+    if steps[-1] != stop.steps:
+        steps = np.append(steps, stop.steps)
+        kept.extend(state)
+    return steps, np.frombuffer(kept).reshape(-1, 4), stop
 
 
-def _sort_out(i: int, state: tuple, new: tuple, stages: list, alive: np.ndarray, stop: list,
-              final: list) -> tuple:
-    """A batch after step ``i``: stop the members whose stages or new state left the model,
-    by the first bad stage in a single flight's order (non-finite: diverged, else zero speed).
+# 4. simulate and reference.
+def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method: str = "euler",
+             x0: Any = 0.0, y0: Any = 0.0, *, sample_every: int | None = 1) -> Flight:
+    """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
+
+    Euler is the report's Appendix C (``n = round(t_end/dt)`` steps).  A flight whose next step
+    or an RK4 stage would take V to <= 0 stops at its last valid step with status
+    ``"zero_speed"``; a non-finite state with ``"diverged"``; theta is never wrapped.  The
+    start -- ``V0`` [m/s, > 0], ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a
+    batch, each member bit for bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt``
+    [s] in (0, t_end]; ``sample_every=k`` keeps every k-th step and the last (None: start and
+    end).  Returns a :class:`Flight` sampled at ``t = i*dt``.
     """
-    candidates = [*stages[1:], new]
-    stages.clear()
-    # Almost every step: every stage of every flying member is finite with V > 0 (a sum with
-    # a NaN or inf in it is not finite; one that overflows only sends us the long way).
-    everyone = alive.all()
-    for V, total in ((c[0], sum(c)) for c in candidates):
-        if not everyone:
-            V, total = np.where(alive, V, 1.0), np.where(alive, total, 0.0)
-        if not (V.min() > 0.0 and np.isfinite(total).all()):
-            break
-    else:
-        return new if everyone else _parked(alive, new, state)
-    code = np.zeros(alive.shape, dtype=np.int8)
-    V_bad = np.zeros(alive.shape)
-    for candidate in candidates:
-        finite = np.logical_and.reduce([np.isfinite(u) for u in candidate])
-        bad = (code == 0) & alive & ~(finite & (candidate[0] > 0.0))
-        code[bad] = np.where(finite[bad], 1, 2)
-        V_bad[bad] = np.where(finite[bad], candidate[0][bad], 0.0)
-    newly = code > 0
-    if not newly.any():
-        return new if alive.all() else _parked(alive, new, state)
-    stop[0][newly], stop[1][newly], stop[2][newly] = i - 1, code[newly], V_bad[newly]
-    for kept, now in zip(final, state, strict=True):
-        kept[newly] = now[newly]
-    alive &= ~newly
-    return _parked(alive, new, state)
+    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    method = _kind("method", method, METHODS)
+    start = _starts(V0, theta0, x0, y0)
+    if np.ndim(start[0]) == 1:
+        return _simulate_batch(glider, start, t_end, dt, method, sample_every)
+    # Measured with tracemalloc: a kept state costs ~59 bytes at the peak (four doubles, the
+    # buffer growing, the arrays).
+    t_end, dt, n, every = _plan(t_end, dt, 1, 64, 0, sample_every)
+    f = slope(glider) if method == "euler" else _guarded(slope(glider))
+    steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every)
+    return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop)
 
 
-def _parked(alive: np.ndarray, new: tuple, state: tuple) -> tuple:
-    return tuple(np.where(alive, u_new, u) for u_new, u in zip(new, state, strict=True))
+def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
+              y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
+              dt: float | None = None) -> Flight:
+    """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
+
+    The independent solution every reproduced number is compared against; status
+    ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments as
+    :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-14, 1e-2]; ``dt`` [s] samples it
+    at ``t = k*dt`` as simulate would, instead of at the solver's steps.
+    """
+    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    start = (_real("V0", V0, "m/s", above=0.0), _real("theta0", theta0, "rad"),
+             _real("x0", x0, "m"), _real("y0", y0, "m"))
+    rtol, atol = (_real(name, v, "", at_least=1e-14, at_most=1e-2)
+                  for name, v in (("rtol", rtol), ("atol", atol)))
+    t_end = _real("t_end", t_end, "s", above=0.0)
+    t_eval = None
+    if dt is not None:
+        _, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 8)
+        t_eval = np.arange(n + 1) * dt
+    t_final = t_end if t_eval is None else float(t_eval[-1])
+    try:
+        sol = _solve(slope(glider), list(start), t_final, t_eval, rtol, atol)
+    except _LeftModel as left:
+        return _flight(glider, "dop853", start, t_end, None, None, np.zeros(1),
+                       np.array(start)[:, None], _Stop(0, left.code, 0.0), evaluations=0,
+                       message=(f"the solver asked for a state outside the model "
+                                f"({STATUSES[left.code]}); the arrays hold the start only"))
+    return _solved_flight(glider, start, t_end, t_final, dt, sol)
+
+
+# 5. The steady glide, the Jacobian and its eigenvalues.
+def equilibrium(glider: Any) -> tuple[float, float]:
+    """The steady glide, equations 4.1-4.2 as sympy derives them:
+    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``.
+    """
+    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    V_eq, theta_eq = _compiled(glider.model, "equilibrium")(**glider.arguments)
+    return float(V_eq), float(theta_eq)
+
+
+def jacobian(glider: Any, V: float | None = None, theta: float | None = None) -> np.ndarray:
+    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
+    (the steady glide when omitted): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
+    """
+    V_eq, theta_eq = equilibrium(glider)
+    V = V_eq if V is None else _real("V", V, "m/s", above=0.0)
+    theta = theta_eq if theta is None else _real("theta", theta, "rad")
+    try:
+        matrix = np.asarray(_compiled(glider.model, "jacobian")(V, theta, **glider.arguments),
+                            dtype=float)
+    except (OverflowError, ZeroDivisionError):
+        matrix = np.full((2, 2), np.inf)
+    if not np.isfinite(matrix).all():
+        raise ValueError(f"V = {V:g} m/s is outside the range where this glider's Jacobian is "
+                         "finite")
+    return matrix
+
+
+def eigenvalues(glider: Any) -> np.ndarray:
+    """Eigenvalues [1/s] of the Jacobian at the steady glide, positive imaginary part first
+    (a complex pair, a stable spiral, for the report's gliders).
+    """
+    lam = np.linalg.eigvals(jacobian(glider)).astype(complex)
+    return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
+
+
+# 6. The machinery: batches, limits, messages, the Flight.
+METHODS = ("euler", "rk4")
+METHOD_NAMES = {"euler": "Euler", "rk4": "RK4", "dop853": "DOP853"}
+#: Right-hand-side evaluations per fixed step of each method.
+EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
+#: Largest memory [bytes] that one flight computation may need.
+MAX_MEMORY_BYTES = 1 << 30
+#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
+MAX_FLIGHT_STEPS = 200_000_000
+#: Largest number of right-hand-side evaluations of one converged solution.
+MAX_REFERENCE_EVALUATIONS = 5_000_000
+
+
+class _Watch:
+    """A batch's slope (numpy), watching the states it is asked for (RK4's stages, when
+    ``stages``) and each new state: member by member, the first state of a step that leaves
+    the model, in the order a single flight meets them."""
+
+    def __init__(self, f: Callable[..., Any], width: int, stages: bool) -> None:
+        self.f, self.stages = f, stages
+        self.alive = np.ones(width, dtype=bool)
+        self.code = np.zeros(width, dtype=np.int8)  # this step's first bad state: 1 or 2
+        self.V = np.zeros(width)
+        self.seen = False
+
+    def __call__(self, V: np.ndarray, theta: np.ndarray, x: Any, y: Any) -> Any:
+        if self.stages:
+            self.note(V, theta)
+        return self.f(V, theta, x, y)
+
+    def note(self, V: np.ndarray, theta: np.ndarray) -> None:
+        # Almost always every member is inside (a sum holding a NaN or an inf is not finite).
+        if V.min() > 0.0 and np.isfinite(V + theta).all():
+            return
+        finite = np.isfinite(V) & np.isfinite(theta)
+        bad = self.alive & (self.code == 0) & ~(finite & (V > 0.0))
+        self.code[bad] = np.where(finite[bad], 1, 2)
+        self.V[bad] = np.where(finite[bad], V[bad], 0.0)
+        self.seen = self.seen or bool(bad.any())
+
+    def settle(self, i: int, old: tuple, new: tuple, stop: _Stop) -> tuple:
+        """Check step ``i``'s new state; a member that left the model stops at ``old`` (its
+        last valid state) and stays there."""
+        self.note(new[0], new[1])
+        if self.seen:
+            newly = self.code > 0
+            stop.steps[newly], stop.code[newly], stop.V[newly] = i - 1, self.code[newly], \
+                self.V[newly]
+            self.alive &= ~newly
+            self.code[:], self.seen = 0, False
+        if self.alive.all():
+            return new
+        return tuple(np.where(self.alive, a, b) for a, b in zip(new, old, strict=True))
+
+
+def _fly_batch(step: Callable[..., tuple], watch: _Watch, state: tuple, dt: float, n: int,
+               every: int) -> tuple[np.ndarray, np.ndarray, _Stop]:
+    """The loop of :func:`_fly` for a batch: every member as it would fly alone.  The kept
+    states are written into one preallocated (kept, 4, flights) array."""
+    width = state[0].size
+    steps = np.arange(0, n + 1, every)
+    if steps[-1] != n:
+        steps = np.append(steps, n)
+    kept = np.empty((steps.size, 4, width))
+    kept[0] = state
+    stop = _Stop(np.full(width, n), np.zeros(width, dtype=np.int8), np.zeros(width))
+    row = 1
+    with np.errstate(all="ignore"):
+        for i in range(1, n + 1):
+            state = watch.settle(i, state, step(watch, state, dt), stop)
+            if i % every == 0 or i == n:
+                block = kept[row]
+                block[0], block[1], block[2], block[3] = state  # faster than np.stack(out=)
+                row += 1
+    return steps, kept, stop
+
+
+def _simulate_batch(glider: Any, start: tuple, t_end: float, dt: float, method: str,
+                    sample_every: int | None) -> Flight:
+    """:func:`simulate` for starts given as arrays; after a member stops its arrays are
+    masked (its last valid state beneath)."""
+    width = start[0].size
+    # Measured with tracemalloc: a kept state costs 32 bytes per flight (preallocated) and one
+    # for the mask; an RK4 step works with ~400 bytes per flight.
+    t_end, dt, n, every = _plan(t_end, dt, width, 33 * width, 400 * width, sample_every)
+    watch = _Watch(slope(glider, "numpy"), width, stages=method == "rk4")
+    steps, kept, stop = _fly_batch(STEPS[method], watch, start, dt, n, every)
+    mask = steps[:, None] > stop.steps[None, :] if stop.code.any() else np.ma.nomask
+    states = [np.ma.MaskedArray(kept[:, k], mask=mask) for k in range(4)]
+    return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, states, stop,
+                   evaluations=n * EVALUATIONS_PER_STEP[method])
+
+
+def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, working: int = 0,
+          sample_every: Any = 1) -> tuple[float, float, int, int]:
+    """Check t_end, dt and sample_every; refuse work or memory (bytes per kept step, working
+    bytes) over the limits.  Returns ``(t_end, dt, n = round(t_end / dt), every)``."""
+    t_end = _real("t_end", t_end, "s", above=0.0, at_most=1e9)
+    dt = _real("dt", dt, "s", above=0.0)
+    if dt > t_end:
+        raise ValueError(f"dt must be in (0, t_end] = (0, {t_end:g}] s; got {dt:g}")
+    work = t_end / dt * width
+    if not work <= MAX_FLIGHT_STEPS:
+        raise ValueError(
+            f"t_end/dt = {t_end / dt:.3g} steps for {width} flight(s) is {work:.3g} flight-steps, "
+            f"beyond the limit of {MAX_FLIGHT_STEPS:.3g} (minutes of work): use a larger dt, a "
+            "shorter t_end or fewer flights")
+    n = round(t_end / dt)
+    every = max(n, 1) if sample_every is None else int(_real(
+        "sample_every", sample_every, "steps", at_least=1, whole=True))
+    needed = (n // every + 2) * sample_bytes + working
+    if needed > MAX_MEMORY_BYTES:
+        raise ValueError(
+            f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
+            f"(limit {MAX_MEMORY_BYTES / 2**30:.0f} GiB): use a larger dt, fewer flights, or "
+            "sample_every=k to keep every k-th step (None: the final state only)")
+    return t_end, dt, n, every
+
+
+def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float,
+                  t_end: float) -> str:
+    if code == 0:
+        if abs(t_stop - t_end) <= 1e-9 * t_end:
+            return f"reached t_end = {t_end:.6g} s"
+        return (f"reached t = {t_stop:.9g} s: t_end = {t_end:.9g} s is not a whole number of "
+                f"steps dt = {dt:.6g} s, so round(t_end/dt) = {round(t_stop / dt)} steps were "
+                "taken")
+    step = f"t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step (dt = {dt:.6g} s)"
+    if code == 1:
+        return (f"speed reaches zero after {step} would take it to V = {V_bad:.3g} m/s <= 0, where "
+                "the model is singular (dtheta/dt divides by V). The arrays end at the last "
+                "valid step. Near zero speed the exact path turns over very fast: use a smaller "
+                "dt, or gh.reference(), whose adaptive step follows the turn.")
+    return (f"diverged at {step} gives a non-finite state. The arrays end at the last valid "
+            "step; use a smaller dt.")
+
+
+def _solve(f: Callable[..., Any], start: list[float], t_final: float, t_eval: np.ndarray | None,
+           rtol: float, atol: float) -> Any:
+    """solve_ivp with DOP853, dense output and a terminal event where V reaches zero."""
+    from scipy.integrate import solve_ivp  # here: importing scipy.integrate costs ~0.3 s
+    evaluations = [0]
+
+    def fun(_t: float, u: np.ndarray) -> Any:
+        evaluations[0] += 1
+        if evaluations[0] > MAX_REFERENCE_EVALUATIONS:
+            raise ValueError(
+                f"t_end = {t_final:g} s needs more than {MAX_REFERENCE_EVALUATIONS:.3g} "
+                "right-hand-side evaluations at these tolerances: use a shorter t_end or looser "
+                "rtol/atol")
+        V, theta, x, y = (float(c) for c in u)
+        _inside(V, theta, solver=True)
+        return f(V, theta, x, y)
+
+    def speed(_t: float, u: np.ndarray) -> float:
+        return float(u[0])
+
+    speed.terminal, speed.direction = True, -1
+    with np.errstate(all="ignore"):
+        return solve_ivp(fun, (0.0, t_final), start, method="DOP853", rtol=rtol, atol=atol,
+                         dense_output=True, events=speed, t_eval=t_eval)
+
+
+def _solved_flight(glider: Any, start: tuple, t_end: float, t_final: float, dt: float | None,
+                   sol: Any) -> Flight:
+    """The :class:`Flight` of a finished :func:`_solve`."""
+    t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y, dtype=float).reshape(4, -1)
+    if sol.status == -1 and t.size == 0:  # failed before the first sample of t_eval
+        t, states = np.zeros(1), np.array(start)[:, None]
+    code, message = 0, _stop_message(0, "dop853", t_final, dt or t_end, 0.0, t_end)
+    if sol.status == 1:
+        code, t_zero = 1, float(sol.t_events[0][0])
+        if t_zero > t[-1]:
+            t, states = np.append(t, t_zero), np.column_stack([states, sol.y_events[0][0]])
+        states[0, -1] = max(states[0, -1], 0.0)  # the event's root, within round-off of zero
+        message = (f"speed reaches zero at t = {t_zero:.6g} s, where the model is singular "
+                   "(dtheta/dt divides by V)")
+    elif sol.status != 0:
+        code, message = 2, f"solve_ivp failed: {sol.message}"
+    return _flight(glider, "dop853", start, t_end, None, None, t, states,
+                   _Stop(len(sol.t) - 1, code, 0.0), message=message,
+                   evaluations=int(sol.nfev), dense=sol.sol)
 
 
 @dataclasses.dataclass
 class Flight:
-    """One flight, or a batch advanced together, as :func:`simulate` and :func:`reference` return it.
-
-    ``t`` [s]; ``V`` [m/s], ``theta`` [rad, never wrapped], ``x``, ``y`` [m], shaped (samples,)
-    or (samples, flights) masked after a member stopped (its last valid state beneath);
-    ``status`` (one of :data:`STATUSES`) and ``message`` per flight; ``glider``; the start
-    ``V0``, ``theta0``, ``x0``, ``y0``; ``t_end``, ``dt`` [s] (None for the reference);
-    ``method``; ``sample_every``; ``steps``; ``rhs_evaluations``; ``dense(t)`` (reference
-    only); ``final``, the last valid state.
+    """One flight, or a batch advanced together, as :func:`simulate` and :func:`reference`
+    return it: ``t`` [s]; ``V`` [m/s], ``theta`` [rad, never wrapped], ``x``, ``y`` [m],
+    shaped (samples,) or (samples, flights) and masked after a member stopped (its last valid
+    state beneath); ``status`` (:data:`STATUSES`) and ``message`` per flight; the start ``V0``,
+    ``theta0``, ``x0``, ``y0``; ``t_end``, ``dt`` [s] (None for the reference); ``method``;
+    ``sample_every``; ``steps``; ``rhs_evaluations``; ``dense(t)`` (reference only);
+    ``final``, the last valid state.
     """
 
     t: np.ndarray
@@ -498,7 +657,7 @@ class Flight:
     y: np.ndarray
     status: Any
     message: Any
-    glider: Glider
+    glider: Any
     V0: Any
     theta0: Any
     t_end: float
@@ -511,18 +670,21 @@ class Flight:
     rhs_evaluations: int = 0
     dense: Callable[[Any], np.ndarray] | None = None
     final: np.ndarray | None = None
+    #: Set by the helper for the flights it builds, whose every state it has checked: a batch
+    #: keeping every step would otherwise spend a third of its time re-checking them.
+    _checked: dataclasses.InitVar[bool] = False
 
-    def __post_init__(self) -> None:
-        _check_type("glider", self.glider, Glider, "a gh.Glider")
-        _check_choice("method", self.method, (*METHODS, "dop853"))
+    def __post_init__(self, _checked: bool) -> None:
+        _kind("glider", self.glider, _GliderBehaviour, "a gh.Glider")
+        _kind("method", self.method, (*METHODS, "dop853"))
         if self.dt is not None:
-            _check_range("dt", self.dt, "s", above=0.0)
+            _real("dt", self.dt, "s", above=0.0)
         shapes = {np.shape(getattr(self, q)) for q in ("V", "theta", "x", "y")}
         if len(shapes) != 1 or np.ndim(self.t) != 1 or next(iter(shapes))[:1] != np.shape(self.t):
             raise ValueError(f"t, V, theta, x and y must have matching shapes; got t "
                              f"{np.shape(self.t)} and {sorted(shapes)}")
-        for name in ("t", "V", "theta", "x", "y"):
-            _check_values(name, np.ma.getdata(getattr(self, name)))
+        for name in () if _checked else ("t", "V", "theta", "x", "y"):
+            _reals(name, np.ma.getdata(getattr(self, name)))
         if not set(np.atleast_1d(self.status)) <= set(STATUSES):
             raise ValueError(f"status must be one of {STATUSES}; got {_describe(self.status)}")
 
@@ -541,207 +703,45 @@ class Flight:
         if not self.is_batch:
             raise ValueError("member() needs a batch flight (V0 and theta0 given as arrays)")
         width = np.shape(self.V)[1]
-        if isinstance(index, bool) or not isinstance(index, numbers.Integral) or not (
-                -width <= index < width):
-            raise ValueError(f"index must be a whole number in [0, {width}); got {_describe(index)}")
+        index = int(_real("index", index, "", at_least=-width, at_most=width - 1, whole=True))
         steps = int(self.steps[index])
-        stored_steps = np.rint(self.t / self.dt).astype(int)
-        on_grid = stored_steps <= steps
-        arrays = [np.ma.getdata(a)[on_grid, index] for a in (self.V, self.theta, self.x, self.y)]
+        stored = np.rint(self.t / self.dt).astype(int)
+        on_grid = stored <= steps
+        states = [np.ma.getdata(q)[on_grid, index] for q in (self.V, self.theta, self.x, self.y)]
         t = self.t[on_grid]
-        if stored_steps[on_grid][-1] != steps:
+        if stored[on_grid][-1] != steps:
             t = np.append(t, steps * self.dt)
-            arrays = [np.append(a, f) for a, f in zip(arrays, self.final[:, index], strict=True)]
-        return Flight(t, *arrays, str(self.status[index]), self.message[index], self.glider,
-                      *(float(getattr(self, q)[index]) for q in ("V0", "theta0")), self.t_end,
-                      self.dt, self.method, *(float(getattr(self, q)[index]) for q in ("x0", "y0")),
-                      self.sample_every, steps, steps * EVALUATIONS_PER_STEP[self.method],
-                      final=self.final[:, index].copy())
+            states = [np.append(a, f) for a, f in zip(states, self.final[:, index], strict=True)]
+        start = tuple(float(getattr(self, q)[index]) for q in ("V0", "theta0", "x0", "y0"))
+        stop = _Stop(steps, STATUSES.index(str(self.status[index])), 0.0)
+        return _flight(self.glider, self.method, start, self.t_end, self.dt, self.sample_every,
+                       t, states, stop, message=self.message[index])
 
 
-def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float,
-                  t_end: float) -> str:
-    if code == 0:
-        if abs(t_stop - t_end) <= 1e-9 * t_end:
-            return f"reached t_end = {t_end:.6g} s"
-        return (f"reached t = {t_stop:.9g} s: t_end = {t_end:.9g} s is not a whole number of "
-                f"steps dt = {dt:.6g} s, so round(t_end/dt) = {round(t_stop / dt)} steps were taken")
-    step = f"t = {t_stop:.6g} s: the next {METHOD_NAMES[method]} step (dt = {dt:.6g} s)"
-    if code == 1:
-        return (f"speed reaches zero after {step} would take it to V = {V_bad:.3g} m/s <= 0, where "
-                "the model is singular (dtheta/dt divides by V). The arrays end at the last "
-                "valid step. Near zero speed the exact path turns over very fast: use a smaller "
-                "dt, or gh.reference(), whose adaptive step follows the turn.")
-    return (f"diverged at {step} gives a non-finite state. The arrays end at the last valid "
-            "step; use a smaller dt.")
+def _flight(glider: Any, method: str, start: tuple, t_end: float, dt: float | None,
+            sample_every: int | None, t: np.ndarray, states: Any, stop: _Stop, *,
+            message: Any = None, evaluations: int | None = None, dense: Any = None) -> Flight:
+    """The one place a :class:`Flight` is built (single flight or batch, by ``stop``)."""
+    batch = np.ndim(stop.code) == 1
+    if message is None:
+        stops = zip(np.atleast_1d(stop.code), np.atleast_1d(stop.steps), np.atleast_1d(stop.V),
+                    strict=True)
+        message = [_stop_message(int(c), method, int(s) * dt, dt, float(v), t_end)
+                   for c, s, v in stops]
+        message = message if batch else message[0]
+    final = np.array([np.ma.getdata(q)[-1] for q in states])
+    return Flight(
+        t=t, V=states[0], theta=states[1], x=states[2], y=states[3],
+        status=np.asarray(STATUSES)[stop.code] if batch else STATUSES[stop.code],
+        message=message, glider=glider, V0=_copy(start[0]), theta0=_copy(start[1]),
+        t_end=t_end, dt=dt, method=method, x0=_copy(start[2]), y0=_copy(start[3]),
+        sample_every=sample_every, steps=stop.steps, dense=dense, final=final, _checked=True,
+        rhs_evaluations=stop.steps * EVALUATIONS_PER_STEP[method] if evaluations is None
+        else evaluations)
 
 
-def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, working: int = 0,
-          sample_every: Any = 1) -> tuple[float, float, int, int]:
-    """Check t_end, dt and sample_every; refuse work or memory (bytes per kept step, working
-    bytes) over the limits.  Returns ``(t_end, dt, n = round(t_end / dt), every)``.
-    """
-    t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e9)
-    dt = _check_range("dt", dt, "s", above=0.0)
-    if dt > t_end:
-        raise ValueError(f"dt must be in (0, t_end] = (0, {t_end:g}] s; got {dt:g}")
-    work = t_end / dt * width
-    if not work <= MAX_FLIGHT_STEPS:
-        raise ValueError(
-            f"t_end/dt = {t_end / dt:.3g} steps for {width} flight(s) is {work:.3g} flight-steps, "
-            f"beyond the limit of {MAX_FLIGHT_STEPS:.3g} (minutes of work): use a larger dt, a "
-            "shorter t_end or fewer flights")
-    n = round(t_end / dt)
-    if sample_every is None:
-        every = max(n, 1)
-    else:
-        every = int(_check_range("sample_every", sample_every, "steps", at_least=1))
-        if every != sample_every:
-            raise ValueError(f"sample_every must be a whole number of steps; got {sample_every!r}")
-    needed = (n // every + 2) * sample_bytes + working
-    if needed > MAX_MEMORY_BYTES:
-        raise ValueError(
-            f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
-            f"(limit {MAX_MEMORY_BYTES / 2**30:.0f} GiB): use a larger dt, fewer flights, or "
-            "sample_every=k to keep every k-th step (None: the final state only)")
-    return t_end, dt, n, every
-
-
-def simulate(glider: Glider, V0: Any, theta0: Any, t_end: float, dt: float,
-             method: str = "euler", x0: Any = 0.0, y0: Any = 0.0, *,
-             sample_every: int | None = 1) -> Flight:
-    """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
-
-    Euler is the report's Appendix C (every slope from the old state, then X + dt*dXdt,
-    ``n = round(t_end/dt)`` steps).  A flight whose next step or an RK4 stage would take V to
-    <= 0 stops at its last valid step with status ``"zero_speed"``; a non-finite state with
-    ``"diverged"``; theta is never wrapped.  The start -- ``V0`` [m/s, > 0], ``theta0`` [rad],
-    ``x0``, ``y0`` [m] -- may be 1-D arrays: a batch, each member bit for bit as it would fly
-    alone.  ``t_end`` [s] in (0, 1e9], ``dt`` [s] in (0, t_end]; ``sample_every=k`` keeps every
-    k-th step and the last (None: start and end).  Returns a :class:`Flight` sampled at
-    ``t = i*dt``; beyond :data:`MAX_FLIGHT_STEPS` flight-steps or :data:`MAX_MEMORY_BYTES` a
-    ValueError says what to change.
-    """
-    _check_type("glider", glider, Glider, "a gh.Glider")
-    method = _check_choice("method", method, METHODS)
-    starts = [np.asarray(_check_values(name, value, unit, positive=name == "V0")) for
-              name, value, unit in (("V0", V0, "m/s"), ("theta0", theta0, "rad"), ("x0", x0, "m"),
-                                    ("y0", y0, "m"))]
-    for name, start in zip(("V0", "theta0", "x0", "y0"), starts, strict=True):
-        if start.ndim > 1:
-            raise ValueError(f"{name} must be a number or a 1-D array; got shape {start.shape}")
-    try:
-        starts = np.broadcast_arrays(*starts)
-    except ValueError:
-        raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
-                         f"got lengths {[np.size(a) for a in starts]}") from None
-    batch, width = starts[0].ndim == 1, starts[0].size
-    # Measured with tracemalloc: a kept state costs at the peak ~59 bytes for one flight (four
-    # doubles, the buffer growing, the arrays), ~74 per flight in a batch; an RK4 step of a
-    # batch works with ~400 bytes per flight.
-    kept = 64 if not batch else 80 * width + 600
-    t_end, dt, n, every = _plan(t_end, dt, width, kept, 400 * width, sample_every)
-    evaluations = EVALUATIONS_PER_STEP[method]
-    if not batch:
-        start = tuple(float(a) for a in starts)
-        slope = _slope(glider, "euler" if method == "euler" else "flight")
-        steps, rows, (done, code, V_bad) = _drive(method, slope, start, dt, n, every)
-        arrays = rows.T
-        return Flight(steps * dt, *arrays, STATUSES[code],
-                      _stop_message(code, method, done * dt, dt, V_bad, t_end), glider, *start[:2],
-                      t_end, dt, method, *start[2:], sample_every, done, done * evaluations,
-                      final=arrays[:, -1].copy())
-    start = tuple(a.astype(float) for a in starts)
-    with np.errstate(all="ignore"):
-        steps, rows, (done, code, V_bad, final) = _drive(
-            method, _slope(glider, "batch"), start, dt, n, every, batch=True)
-    data = np.array(rows).transpose(1, 0, 2)  # (quantity, sample, flight)
-    mask = np.ma.nomask
-    if (code != 0).any():
-        mask = steps[:, None] > done[None, :]
-        data = np.where(mask[None], np.array(final)[:, None, :], data)
-    messages = [_stop_message(int(c), method, int(s) * dt, dt, float(v), t_end)
-                for c, s, v in zip(code, done, V_bad, strict=True)]
-    return Flight(steps * dt, *(np.ma.MaskedArray(a, mask=mask) for a in data),
-                  np.asarray(STATUSES)[code], messages, glider, *(a.copy() for a in start[:2]),
-                  t_end, dt, method, *(a.copy() for a in start[2:]), sample_every, done,
-                  n * evaluations, final=np.array(final))
-
-
-def _solve(slope: Callable[..., Any], start: list[float], t_final: float,
-           t_eval: np.ndarray | None, rtol: float, atol: float) -> Any:
-    """solve_ivp with DOP853, dense output and a terminal event where V reaches zero."""
-    from scipy.integrate import solve_ivp  # here: importing scipy.integrate costs ~0.3 s
-    evaluations = [0]
-
-    def fun(_t: float, u: np.ndarray) -> list[float]:
-        evaluations[0] += 1
-        if evaluations[0] > MAX_REFERENCE_EVALUATIONS:
-            raise ValueError(
-                f"t_end = {t_final:g} s needs more than {MAX_REFERENCE_EVALUATIONS:.3g} "
-                "right-hand-side evaluations at these tolerances: use a shorter t_end or looser "
-                "rtol/atol")
-        return slope(*(float(c) for c in u))  # raises _LeftModel outside the model
-
-    def speed(_t: float, u: np.ndarray) -> float:
-        return float(u[0])
-
-    speed.terminal = True
-    speed.direction = -1
-    with np.errstate(all="ignore"):
-        return solve_ivp(fun, (0.0, t_final), start, method="DOP853", rtol=rtol, atol=atol,
-                         dense_output=True, events=speed, t_eval=t_eval)
-
-
-def reference(glider: Glider, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
-              y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
-              dt: float | None = None) -> Flight:
-    """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
-
-    The independent solution every reproduced number is compared against; status
-    ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments
-    as :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-14, 1e-2]; ``dt`` [s]
-    samples it at ``t = k*dt`` as simulate would, instead of at the solver's steps.
-    """
-    _check_type("glider", glider, Glider, "a gh.Glider")
-    start = [_check_range("V0", V0, "m/s", above=0.0),
-             *(_check_real(name, value, "m" if name != "theta0" else "rad")
-               for name, value in (("theta0", theta0), ("x0", x0), ("y0", y0)))]
-    rtol, atol = (_check_range(name, v, "", at_least=1e-14, at_most=1e-2)
-                  for name, v in (("rtol", rtol), ("atol", atol)))
-    t_end = _check_range("t_end", t_end, "s", above=0.0)
-    t_eval = None
-    if dt is not None:
-        _, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 8)
-        t_eval = np.arange(n + 1) * dt
-    t_final = t_end if t_eval is None else float(t_eval[-1])
-    common = dict(glider=glider, V0=start[0], theta0=start[1], x0=start[2], y0=start[3],
-                  t_end=t_end, dt=None, method="dop853", sample_every=None)
-    try:
-        sol = _solve(_slope(glider, "solver"), start, t_final, t_eval, rtol, atol)
-    except _LeftModel as left:
-        status = STATUSES[left.status]
-        return Flight(np.zeros(1), *np.array(start)[:, None], status=status, final=np.array(start),
-                      message=f"the solver asked for a state outside the model ({status}); the "
-                              "arrays hold the start only", **common)
-    t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y, dtype=float).reshape(4, -1)
-    if sol.status == -1 and t.size == 0:  # failed before the first sample of t_eval
-        t, states = np.zeros(1), np.array(start)[:, None]
-    if sol.status == 1:
-        status = "zero_speed"
-        t_zero = float(sol.t_events[0][0])
-        if t_zero > t[-1]:
-            t, states = np.append(t, t_zero), np.column_stack([states, sol.y_events[0][0]])
-        states[0, -1] = max(states[0, -1], 0.0)  # the event's root, within round-off of zero
-        message = (f"speed reaches zero at t = {t_zero:.6g} s, where the model is singular "
-                   "(dtheta/dt divides by V)")
-    elif sol.status == 0:
-        status, message = "ok", _stop_message(0, "dop853", t_final, dt or t_end, 0.0, t_end)
-    else:
-        status, message = "diverged", f"solve_ivp failed: {sol.message}"
-    return Flight(t, *states, status=status, message=message, steps=len(sol.t) - 1,
-                  rhs_evaluations=int(sol.nfev), dense=sol.sol, final=states[:, -1].copy(),
-                  **common)
+def _copy(value: Any) -> Any:
+    return np.array(value) if np.ndim(value) else float(value)
 
 
 class FrozenSolution(NamedTuple):
@@ -752,58 +752,61 @@ class FrozenSolution(NamedTuple):
     message: str
 
 
-def frozen_equation(glider: Glider, variable: str, initial: float, frozen: float,
-                    t_end: float, dt: float | None = None) -> FrozenSolution:
-    """Equation 2.1 (``variable="V"``) or 2.2 (``"theta"``) alone, the other variable held
-    at ``frozen`` [rad or m/s], from ``initial`` [m/s or rad] to ``t_end`` [s]: the report's
-    §3.1.  MODEL's right-hand side with the other rows zero, flown by the same driver
-    (Euler, step ``dt`` [s]) or, for ``dt=None``, by DOP853 sampled every second.
-    """
-    _check_type("glider", glider, Glider, "a gh.Glider")
-    variable = _check_choice("variable", variable, ("V", "theta"))
-    if variable == "theta":
-        V = _check_range("frozen", frozen, "m/s (the speed held)", above=0.0)
-        theta = _check_real("initial", initial, "rad")
-    else:
-        V = _check_range("initial", initial, "m/s", above=0.0)
-        theta = _check_real("frozen", frozen, "rad (the angle held)")
-    row = 0 if variable == "V" else 1
-    if dt is None:
-        t_end = _check_range("t_end", t_end, "s", above=0.0, at_most=1e7)
-        sol = _solve(_slope(glider, "solver", variable), [V, theta, 0.0, 0.0], t_end, np.arange(math.floor(t_end) + 1.0),
-                     1e-12, 1e-12)
-        if sol.status == 1:
-            t_zero = float(sol.t_events[0][0])
-            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "zero_speed",
-                                  f"speed reaches zero at t = {t_zero:.6g} s. {_FROZEN_STOP}")
-        return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
-    t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
-    steps, rows, (done, code, V_bad) = _drive("euler", _slope(glider, "euler", variable), (V, theta, 0.0, 0.0), dt, n, 1)
-    message = _stop_message(code, "euler", done * dt, dt, V_bad, t_end)
-    if code == 1:  # the angle is held, so the full model's reason (dtheta/dt / V) does not apply
-        message = (f"speed reaches zero after t = {done * dt:.6g} s: the next Euler step (dt = "
-                   f"{dt:.6g} s) would take it to V = {V_bad:.3g} m/s <= 0. {_FROZEN_STOP}")
-    return FrozenSolution(steps * dt, np.array(rows)[:, row], STATUSES[code], message)
-
-
 # Why a frozen-angle run ends at V = 0 although equation 2.1 alone has no singularity there.
 _FROZEN_STOP = ("With the angle held, equation 2.1 alone goes on through V = 0, but the glider "
                 "has stopped and would slide back along its path, which a glider model with "
                 "V > 0 does not describe: the run ends at the last valid state.")
 
 
-# 4. Analysis.
-#    Slopes, equilibrium, Jacobian and eigenvalues from the model; peaks, periods
-#    and errors of flights from section 3.
-def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
+def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t_end: float,
+                    dt: float | None = None) -> FrozenSolution:
+    """Equation 2.1 (``variable="V"``) or 2.2 (``"theta"``) alone, the other variable held
+    at ``frozen`` [rad or m/s], from ``initial`` [m/s or rad] to ``t_end`` [s]: the report's
+    §3.1.  Flown by the same loop (Euler, step ``dt`` [s]) or, for ``dt=None``, by DOP853
+    sampled every second.
+    """
+    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    variable = _kind("variable", variable, ("V", "theta"))
+    if variable == "theta":
+        V = _real("frozen", frozen, "m/s (the speed held)", above=0.0)
+        theta = _real("initial", initial, "rad")
+    else:
+        V = _real("initial", initial, "m/s", above=0.0)
+        theta = _real("frozen", frozen, "rad (the angle held)")
+    row, f = (0 if variable == "V" else 1), slope(glider, moving=variable)
+    if dt is None:
+        t_end = _real("t_end", t_end, "s", above=0.0, at_most=1e7)
+        try:
+            sol = _solve(f, [V, theta, 0.0, 0.0], t_end, np.arange(math.floor(t_end) + 1.0),
+                         1e-12, 1e-12)
+        except _LeftModel as left:
+            return FrozenSolution(np.zeros(1), np.array([(V, theta)[row]]), STATUSES[left.code],
+                                  "the solver asked for a state outside the model; the arrays "
+                                  "hold the start only")
+        if sol.status == 1:
+            t_zero = float(sol.t_events[0][0])
+            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "zero_speed",
+                                  f"speed reaches zero at t = {t_zero:.6g} s. {_FROZEN_STOP}")
+        return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
+    t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
+    steps, rows, stop = _fly(euler_step, f, (V, theta, 0.0, 0.0), dt, n, 1)
+    message = _stop_message(stop.code, "euler", stop.steps * dt, dt, stop.V, t_end)
+    if stop.code == 1:  # the angle is held: the full model's reason (dtheta/dt / V) does not apply
+        message = (f"speed reaches zero after t = {stop.steps * dt:.6g} s: the next Euler step "
+                   f"(dt = {dt:.6g} s) would take it to V = {stop.V:.3g} m/s <= 0. {_FROZEN_STOP}")
+    return FrozenSolution(steps * dt, rows[:, row].copy(), STATUSES[stop.code], message)
+
+
+# 7. Analysis: slopes, the phugoid, stability, peaks, periods, errors.
+def rhs(glider: Any, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
     """The slopes of equations 2.1-2.4 at speed ``V`` [m/s, > 0] and angle ``theta`` [rad]
     (numbers or arrays): ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt, dy/dt [m/s])``.
     """
-    _check_type("glider", glider, Glider, "a gh.Glider")
-    V = _check_values("V", V, "m/s", positive=True)
-    theta = _check_values("theta", theta, "rad")
+    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    V = _reals("V", V, "m/s", positive=True)
+    theta = _reals("theta", theta, "rad")
     with np.errstate(all="ignore"):
-        slopes = _bound(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, 0.0)
+        slopes = slope(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, 0.0)
     shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
     slopes = tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
     if not all(np.isfinite(s).all() for s in slopes):
@@ -811,40 +814,7 @@ def rhs(glider: Glider, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
     return slopes
 
 
-def equilibrium(glider: Glider) -> tuple[float, float]:
-    """The steady glide, equations 4.1-4.2 as sympy derives them:
-    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``.
-    """
-    _check_type("glider", glider, Glider, "a gh.Glider")
-    V_eq, theta_eq = _lambdified("equilibrium")(*glider.values)
-    return float(V_eq), float(theta_eq)
-
-
-def jacobian(glider: Glider, V: float | None = None, theta: float | None = None) -> np.ndarray:
-    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
-    (the steady glide when omitted): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
-    """
-    V_eq, theta_eq = equilibrium(glider)
-    V = V_eq if V is None else _check_range("V", V, "m/s", above=0.0)
-    theta = theta_eq if theta is None else _check_real("theta", theta, "rad")
-    try:
-        matrix = np.asarray(_lambdified("jacobian")(*glider.values, V, theta), dtype=float)
-    except (OverflowError, ZeroDivisionError):
-        matrix = np.full((2, 2), np.inf)
-    if not np.isfinite(matrix).all():
-        raise ValueError(f"V = {V:g} m/s is outside the range where this glider's Jacobian is finite")
-    return matrix
-
-
-def eigenvalues(glider: Glider) -> np.ndarray:
-    """Eigenvalues [1/s] of the Jacobian at the steady glide, positive imaginary part first
-    (a complex pair, a stable spiral, for the report's gliders).
-    """
-    lam = np.linalg.eigvals(jacobian(glider)).astype(complex)
-    return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
-
-
-def phugoid_period(glider: Glider) -> float:
+def phugoid_period(glider: Any) -> float:
     """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid); a
     ValueError when the eigenvalues are real and nothing oscillates.
     """
@@ -855,7 +825,7 @@ def phugoid_period(glider: Glider) -> float:
     return 2 * math.pi / omega
 
 
-def damping_ratio(glider: Glider) -> float:
+def damping_ratio(glider: Any) -> float:
     """Damping ratio -Re(lambda) / abs(lambda) [-] of the linearised oscillation."""
     lam = eigenvalues(glider)[0]
     return float(-lam.real / abs(lam))
@@ -869,7 +839,7 @@ def amplification_factor(method: str, z: Any) -> Any:
     A step is stable on the linearised phugoid when ``abs(amplification_factor(method,
     dt * lambda)) <= 1``: a small disturbance then does not grow from step to step.
     """
-    step = STEPS[_check_choice("method", method, METHODS)]
+    step = STEPS[_kind("method", method, METHODS)]
     z = np.asarray(z, dtype=complex)[()]
 
     def linear(V: Any, theta: Any, x: Any, y: Any) -> tuple:
@@ -885,10 +855,11 @@ def stability_limit(method: str, lam: complex) -> float:
     ``lam`` [1/s] must have a negative real part (a decaying mode).  Euler's limit is
     ``-2 Re(lambda) / abs(lambda)**2``; RK4's is found on the ray dt * lambda, dt > 0.
     """
-    lam = complex(_check_type("lam", lam, numbers.Complex, "a complex eigenvalue [1/s]"))
+    lam = complex(_kind("lam", lam, numbers.Complex, "a complex eigenvalue [1/s]"))
     if not (math.isfinite(lam.real) and math.isfinite(lam.imag) and lam.real < 0):
-        raise ValueError(f"lam must have a finite, negative real part (a decaying mode); got {lam!r}")
-    method = _check_choice("method", method, METHODS)
+        raise ValueError(f"lam must have a finite, negative real part (a decaying mode); "
+                         f"got {lam!r}")
+    method = _kind("method", method, METHODS)
     if method == "euler":
         return -2.0 * lam.real / abs(lam) ** 2
     from scipy.optimize import brentq
@@ -921,12 +892,12 @@ def fit_damped_oscillation(t: Any, values: Any, guess: complex) -> DampedOscilla
     for ``s + i omega`` (the Jacobian's eigenvalue, :func:`eigenvalues`); for each trial the
     centre and the two amplitudes follow by linear least squares.
     """
-    t = np.asarray(_check_values("t", t, "s"), dtype=float)
-    values = np.asarray(_check_values("values", values), dtype=float)
+    t, values = (np.asarray(_reals(name, v, unit), dtype=float)
+                 for name, v, unit in (("t", t, "s"), ("values", values, "")))
     if t.ndim != 1 or t.shape != values.shape or t.size < 6:
         raise ValueError(f"t and values must be 1-D of equal length >= 6; got shapes {t.shape} "
                          f"and {values.shape}")
-    guess = complex(_check_type("guess", guess, numbers.Complex, "a complex number [1/s]"))
+    guess = complex(_kind("guess", guess, numbers.Complex, "a complex number [1/s]"))
     if not (guess.imag > 0 and math.isfinite(guess.real) and math.isfinite(guess.imag)):
         raise ValueError(f"guess must have a finite, positive imaginary part [1/s]; got {guess!r}")
     from scipy.optimize import least_squares
@@ -950,11 +921,9 @@ def fit_damped_oscillation(t: Any, values: Any, guess: complex) -> DampedOscilla
     return DampedOscillation(float(centre), float(solution.x[0]), float(solution.x[1]), rms)
 
 
-def _check_single(name: str, flight: Any) -> Flight:
-    _check_type(name, flight, Flight, "a gh.Flight")
-    if flight.is_batch:
-        raise ValueError(f"{name} must be a single flight; for a batch use {name}.member(i)")
-    return flight
+def _single(name: str, flight: Any) -> Flight:
+    return _kind(name, flight, Flight, f"a single gh.Flight (for a batch use {name}.member(i))",
+                 test=lambda f: not f.is_batch)
 
 
 class Peaks(NamedTuple):
@@ -968,33 +937,34 @@ def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
 
     A peak is larger than the sample before and not smaller than the one after (a flat
     top counts once).  ``refine`` moves it to the vertex of the parabola through it and
-    its neighbours, or, for the reference, to the root of dV/dt on its dense output.
+    its neighbours (spaced evenly or not), or, for the reference, to the root of dV/dt on
+    its dense output.
     """
-    flight = _check_single("flight", flight)
-    _check_type("refine", refine, bool, "True or False")
-    V = np.asarray(flight.V)
-    t = np.asarray(flight.t)
+    flight = _single("flight", flight)
+    _kind("refine", refine, bool, "True or False")
+    V, t = np.asarray(flight.V), np.asarray(flight.t)
     i = np.flatnonzero((V[1:-1] > V[:-2]) & (V[1:-1] >= V[2:])) + 1
     if not refine or i.size == 0:
         return Peaks(t[i], V[i])
     if flight.dense is not None:
         from scipy.optimize import brentq  # here: importing scipy.optimize costs ~0.2 s
 
-        dense = flight.dense
-        slopes = _bound(flight.glider)
+        dense, rates = flight.dense, slope(flight.glider)
 
         def dV(time: float) -> float:
-            return slopes(*(float(u) for u in dense(time)))[0]
+            return rates(*(float(u) for u in dense(time)))[0]
 
         t_peak = np.array([brentq(dV, t[k - 1], t[k + 1], xtol=1e-12)
                            if dV(t[k - 1]) > 0 > dV(t[k + 1]) else t[k] for k in i])
         return Peaks(t_peak, np.array([dense(tp)[0] for tp in t_peak]))
-    left, mid, right = V[i - 1], V[i], V[i + 1]
-    curvature = left - 2 * mid + right
-    offset = np.where(curvature < 0, 0.5 * (left - right) / np.where(curvature < 0, curvature, 1),
-                      0.0)
-    h = t[i] - t[i - 1]
-    return Peaks(t[i] + offset * h, mid - 0.25 * (left - right) * offset)
+    # The parabola through (t[k-1], V[k-1]), (t[k], V[k]), (t[k+1], V[k+1]), about t[k]:
+    # V = V[k] + b (t - t[k]) + c (t - t[k])**2, from the two divided differences.
+    before, after = t[i - 1] - t[i], t[i + 1] - t[i]
+    slope_before, slope_after = (V[i - 1] - V[i]) / before, (V[i + 1] - V[i]) / after
+    c = (slope_after - slope_before) / (after - before)
+    b = slope_before - c * before
+    offset = np.where(c < 0, -b / (2 * np.where(c < 0, c, -1.0)), 0.0)
+    return Peaks(t[i] + offset, V[i] + b * offset + c * offset**2)
 
 
 def oscillation_period(flight: Flight, refine: bool = True) -> float:
@@ -1013,9 +983,9 @@ def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0
     ``log(|coarse - medium| / |medium - fine|) / log(ratio)``; a ValueError when
     two values are equal, i.e. the differences have reached round-off.
     """
-    coarse, medium, fine = (_check_real(name, value) for name, value in
+    coarse, medium, fine = (_real(name, value) for name, value in
                             (("coarse", coarse), ("medium", medium), ("fine", fine)))
-    ratio = _check_range("ratio", ratio, "", above=1.0)
+    ratio = _real("ratio", ratio, "", above=1.0)
     first, second = abs(coarse - medium), abs(medium - fine)
     if not (first > 0 and second > 0) or not math.isfinite(first / second):
         raise ValueError(f"coarse, medium and fine must differ ({coarse!r}, {medium!r}, "
@@ -1025,7 +995,7 @@ def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0
 
 def wrap_angle(theta: Any) -> Any:
     """Angles ``theta`` [rad] wrapped into (-pi, pi], for plots."""
-    theta = _check_values("theta", theta, "rad")
+    theta = _reals("theta", theta, "rad")
     return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
 
 
@@ -1036,11 +1006,10 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
     ``error`` returns a number >= 0 (inf for "fails"); returns ``(step, its error)``,
     or a ValueError when no step down to ``smallest`` [s] meets the target.
     """
-    if not callable(error):
-        raise ValueError(f"error must be a function of the step; got {_describe(error)}")
-    target = _check_range("target", target, "", at_least=0.0)
-    dt = _check_range("dt", dt, "s", above=0.0)
-    smallest = _check_range("smallest", smallest, "s", above=0.0, at_most=dt)
+    _kind("error", error, Callable, "a function of the step")
+    target = _real("target", target, "", at_least=0.0)
+    dt = _real("dt", dt, "s", above=0.0)
+    smallest = _real("smallest", smallest, "s", above=0.0, at_most=dt)
     while dt >= smallest:
         value = error(dt)
         if not (isinstance(value, numbers.Real) and value >= 0):
@@ -1058,7 +1027,7 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
     ``ref`` is the :func:`reference` of the same glider and start, over at least
     the same span.  Returns ``{"V": m/s, "theta": rad, "x": m, "y": m}``.
     """
-    flight, ref = _check_single("flight", flight), _check_single("ref", ref)
+    flight, ref = _single("flight", flight), _single("ref", ref)
     if ref.dense is None:
         raise ValueError("ref must come from gh.reference (it needs dense output)")
     starts = [(flight.V0, ref.V0), (flight.theta0, ref.theta0), (flight.x0, ref.x0),
@@ -1073,10 +1042,9 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
             for k, name in enumerate(("V", "theta", "x", "y"))}
 
 
-# 5. Refinement (the report's Chapter 6).
-#    Dimensionless coefficients, a drag polar, a trimmed sailplane and touchdown;
-#    uses the glider and equilibrium of sections 3 and 4.
-#: Sea-level air density of the ISA [kg/m**3].
+# 8. Refinement (the report's Chapter 6): dimensionless coefficients, a drag polar, a
+#    trimmed sailplane and touchdown.
+#: Sea-level air density of the International Standard Atmosphere [kg/m**3].
 RHO_SEA_LEVEL = 1.225
 
 
@@ -1084,9 +1052,9 @@ def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0
     """A dimensionless lift or drag coefficient c [-] as the report's lumped one,
     ``1/2 rho S c`` [kg/m], for air density ``rho`` [kg/m**3] and wing area S [m**2].
     """
-    coefficient = _check_values("coefficient", coefficient, "(dimensionless)")
-    rho = _check_range("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
-    wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
+    coefficient = _reals("coefficient", coefficient, "(dimensionless)")
+    rho = _real("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
+    wing_area = _real("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
     return 0.5 * rho * wing_area * np.asarray(coefficient, dtype=float)[()]
 
 
@@ -1099,9 +1067,9 @@ def stall_speed(m: float, CL_max: float, g: float = 9.81, rho: float = RHO_SEA_L
     [m**2].  Slower, no trim holds the glider up: a real one is stalled or falling.
     """
     glider = Glider(m=m, g=g)  # m and g within the glider's ranges
-    CL_max = _check_range("CL_max", CL_max, "(dimensionless)", above=0.0, at_most=100.0)
-    rho = _check_range("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
-    wing_area = _check_range("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
+    CL_max = _real("CL_max", CL_max, "(dimensionless)", above=0.0, at_most=100.0)
+    rho = _real("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
+    wing_area = _real("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
     return math.sqrt(2 * glider.m * glider.g / (rho * wing_area * CL_max))
 
 
@@ -1118,17 +1086,16 @@ class DragPolar:
     AR: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "CD0", _check_range("CD0", self.CD0, "", above=0.0, at_most=10))
-        object.__setattr__(self, "e", _check_range("e", self.e, "", above=0.0, at_most=1.0))
-        object.__setattr__(self, "AR", _check_range("AR", self.AR, "", above=0.0, at_most=1e3))
+        object.__setattr__(self, "CD0", _real("CD0", self.CD0, "", above=0.0, at_most=10))
+        object.__setattr__(self, "e", _real("e", self.e, "", above=0.0, at_most=1.0))
+        object.__setattr__(self, "AR", _real("AR", self.AR, "", above=0.0, at_most=1e3))
 
     @classmethod
     def with_best_glide(cls, best_glide: float, e: float, AR: float) -> DragPolar:
         """The polar with maximum L/D ``best_glide`` [-]: ``c_D0 = pi e AR / (4 best_glide**2)``."""
-        best_glide = _check_range("best_glide", best_glide, "", at_least=1.0, at_most=1e3)
-        return cls(math.pi * _check_range("e", e, "", above=0.0, at_most=1.0)
-                   * _check_range("AR", AR, "", above=0.0, at_most=1e3) / (4 * best_glide**2),
-                   e, AR)
+        best_glide = _real("best_glide", best_glide, "", at_least=1.0, at_most=1e3)
+        return cls(math.pi * _real("e", e, "", above=0.0, at_most=1.0)
+                   * _real("AR", AR, "", above=0.0, at_most=1e3) / (4 * best_glide**2), e, AR)
 
     @property
     def induced_factor(self) -> float:
@@ -1137,12 +1104,12 @@ class DragPolar:
 
     def CD(self, CL: Any) -> Any:
         """Drag coefficient [-] at lift coefficient ``CL`` [-] (number or array)."""
-        CL = np.asarray(_check_values("CL", CL, "(dimensionless)"))
+        CL = np.asarray(_reals("CL", CL, "(dimensionless)"))
         return (self.CD0 + self.induced_factor * CL**2)[()]
 
     def lift_to_drag(self, CL: Any) -> Any:
         """Lift-to-drag ratio ``CL / CD`` [-] at lift coefficient ``CL`` [-]."""
-        return (np.asarray(_check_values("CL", CL, "(dimensionless)")) / self.CD(CL))[()]
+        return (np.asarray(_reals("CL", CL, "(dimensionless)")) / self.CD(CL))[()]
 
     @property
     def CL_best_glide(self) -> float:
@@ -1181,17 +1148,17 @@ class Sailplane:
     wing_area: float = 10.0
 
     def __post_init__(self) -> None:
-        _check_type("polar", self.polar, DragPolar, "a gh.DragPolar")
+        _kind("polar", self.polar, DragPolar, "a gh.DragPolar")
         checked = Glider(m=self.m, g=self.g)  # m and g within the glider's ranges
         for name, value in (("m", checked.m), ("g", checked.g),
-                            ("rho", _check_range("rho", self.rho, "kg/m**3", above=0, at_most=1e3)),
-                            ("wing_area", _check_range("wing_area", self.wing_area, "m**2",
-                                                       above=0.0, at_most=1e6))):
+                            ("rho", _real("rho", self.rho, "kg/m**3", above=0, at_most=1e3)),
+                            ("wing_area", _real("wing_area", self.wing_area, "m**2",
+                                                above=0.0, at_most=1e6))):
             object.__setattr__(self, name, value)
 
-    def glider(self, CL: float) -> Glider:
+    def glider(self, CL: float) -> Any:
         """The report's glider at trim ``CL`` [-]: lumped CL and CD(CL) [kg/m]."""
-        CL = _check_range("CL", CL, "(dimensionless)", above=0.0, at_most=100.0)
+        CL = _real("CL", CL, "(dimensionless)", above=0.0, at_most=100.0)
         return Glider(m=self.m, g=self.g,
                       CD=float(lumped(self.polar.CD(CL), self.rho, self.wing_area)),
                       CL=float(lumped(CL, self.rho, self.wing_area)))
@@ -1200,7 +1167,7 @@ class Sailplane:
         """Steady glides trim by trim (``CL`` [-], numbers): each is the model's
         :func:`equilibrium`, with sink rate ``-V_eq sin(theta_eq)``.
         """
-        trims = np.atleast_1d(_check_values("CL", CL, "(dimensionless)", positive=True))
+        trims = np.atleast_1d(_reals("CL", CL, "(dimensionless)", positive=True))
         gliders = [self.glider(float(c)) for c in trims]
         glides = [equilibrium(glider) for glider in gliders]  # (V_eq, theta_eq) of each trim
         return SpeedPolar(np.array([V for V, _ in glides]),
@@ -1209,7 +1176,7 @@ class Sailplane:
 
     def trim_for_speed(self, V: float) -> float:
         """The trim c_L [-] whose steady glide flies at airspeed ``V`` [m/s] (root finding)."""
-        V = _check_range("V", V, "m/s", above=0.0)
+        V = _real("V", V, "m/s", above=0.0)
         low, high = 1e-4, 10.0
         fastest, slowest = self.speed_polar([low]).V[0], self.speed_polar([high]).V[0]
         if not slowest < V < fastest:
@@ -1232,8 +1199,8 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
     last sample): the root of y(t) on the reference's dense output, or linear between
     the two samples around it (exact for a straight glide).
     """
-    flight = _check_single("flight", flight)
-    ground = _check_real("ground", ground, "m")
+    flight = _single("flight", flight)
+    ground = _real("ground", ground, "m")
     y = np.asarray(flight.y) - ground
     below = np.flatnonzero(y <= 0)
     if y[0] <= 0:
@@ -1260,14 +1227,12 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
                      between(np.asarray(flight.V)))
 
 
-# 6. The reproduction ledger.
-#    Claims of the report against our numbers, with computed verdicts; saved as JSON.
+# 9. The reproduction ledger: claims against our numbers, with computed verdicts.
 #: Where notebooks write what they make (figures, ledgers): the folder named by the
 #: environment variable GLIDER_BUILD (make sets it: build/report's own folder for
 #: make report, build/runs/... for runs), else build/lab/ beside this module, so that
 #: an interactive session never writes over the report's files.
 BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build" / "lab")
-
 #: A verdict, given twice per claim: for ours by the report's method, and for the model
 #: (the converged solution).  "differs — explained" needs a computation that reproduces
 #: the printed value and says why; "differs — unexplained" lists what was ruled out.
@@ -1306,12 +1271,15 @@ HOW_TO_READ = (
     "significant digit (about 900: ± 50); a bound or a range as stated.<br>\n"
     "> Every finding of the study, sorted by where its printed value comes from: the "
     "[conclusions](../build/report/index.html#conclusions) (`make report` writes them).")
+#: The display bundle's machine-readable rows (a vendor type: JupyterLab's JSON viewer
+#: would otherwise take the place of the table).
+LEDGER_MIME = "application/vnd.glider.ledger+json"
 _NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
 
 
 class Agreement(NamedTuple):
     """What a printed value asks of ours: ``low <= ours <= high`` [unit], the rule in words,
-    the printed value (None for a bound or range) and the decimals it is printed with."""
+    the printed value (None for a bound or range) and the decimals ours is shown with."""
 
     low: float
     high: float
@@ -1330,7 +1298,7 @@ def agreement(report: str) -> Agreement:
     """The precision rule (:data:`PRECISION_RULE`) applied to a value as the report prints it:
     ``"50.83"``, ``"about 900"``, ``"<= 0.1"`` or ``"36–38.5"``.
     """
-    _check_type("report", report, str, "the printed value as a string, e.g. '50.83'")
+    _kind("report", report, str, "the printed value as a string, e.g. '50.83'")
     match = re.fullmatch(rf"(about |<= )?({_NUMBER})(?:–({_NUMBER}))?", report)
     if match is None or (match[3] and match[1]):
         raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
@@ -1339,8 +1307,7 @@ def agreement(report: str) -> Agreement:
     mantissa, _, exponent = number.lower().partition("e")
     power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
     significant = mantissa.lstrip("+-").replace(".", "").lstrip("0")
-    if len(significant) > MAX_DIGITS:  # digits a double cannot hold are not compared
-        power += len(significant) - MAX_DIGITS
+    power += max(len(significant) - MAX_DIGITS, 0)  # digits a double cannot hold: not compared
     decimals = max(-power, 0, *(len(upper.partition(".")[2]) for _ in [upper] if upper))
     # Shown: at most SHOWN_DIGITS significant digits, so that round-off is never printed.
     leading = math.floor(math.log10(abs(float(number)))) if float(number) else 0
@@ -1383,13 +1350,15 @@ class Claim:
     source: str = "report"
 
     def __post_init__(self) -> None:
-        _check_choice("method_verdict", self.method_verdict, VERDICTS)
-        _check_choice("model_verdict", self.model_verdict, VERDICTS)
-        _check_choice("source", self.source, SOURCES)
+        _kind("method_verdict", self.method_verdict, VERDICTS)
+        _kind("model_verdict", self.model_verdict, VERDICTS)
+        _kind("source", self.source, SOURCES)
 
     def shown(self, value: float | None) -> str:
         """``value`` [unit] to the digits the report prints ("-" when there is none)."""
-        return agreement(self.report).shown(value) if self.report else _shown(value)
+        if self.report:
+            return agreement(self.report).shown(value)
+        return "-" if value is None else f"{value:.6f}"
 
     def verdict_text(self, which: str) -> str:
         """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
@@ -1403,19 +1372,21 @@ class Claim:
                        else min(max(value, limits.low), limits.high))
         return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
 
-
-def _check_explanation(name: str, pair: Any) -> tuple[float, str] | None:
-    """None, or a (value, cause) pair: a number and a string."""
-    if pair is None:
-        return None
-    if not (isinstance(pair, tuple) and len(pair) == 2):
-        raise ValueError(f"{name} must be a pair (value, cause); got {_describe(pair)}")
-    return (_check_real(name, pair[0], "its value"),
-            _check_type(name, pair[1], str, "(value, cause as a string)"))
+    def remarks(self) -> str:
+        """The cause, the open question and the note, as the tables show them."""
+        return "; ".join(filter(None, (self.cause, self.question and f"open: {self.question}",
+                                       self.note)))
 
 
-def _shown(value: float | None) -> str:
-    return "-" if value is None else f"{value:.6f}"
+#: The columns of every reproduction table, once: heading, and the cell of a claim.
+COLUMNS: tuple[tuple[str, Callable[[Claim], str]], ...] = (
+    ("id", lambda r: r.id), ("§", lambda r: r.section), ("claim", lambda r: r.claim),
+    ("unit", lambda r: r.unit), ("report", lambda r: r.report or "n/a"),
+    ("ours (report's method)", lambda r: r.shown(r.method)),
+    ("converged", lambda r: r.shown(r.converged)),
+    ("report's method", lambda r: r.verdict_text("method")),
+    ("model", lambda r: r.verdict_text("model")), ("cause and note", Claim.remarks),
+)
 
 
 class Ledger:
@@ -1425,17 +1396,17 @@ class Ledger:
     ``report_parameters`` (the values the report used): when they differ, the report's
     printed values do not apply and every claim gets "n/a".  ``method`` names the report's
     method in the causes ("Euler at dt = 1/64 s").  Every verdict follows one rule,
-    :data:`PRECISION_RULE`.
+    :data:`PRECISION_RULE`.  Displayed, it is a table (markdown), a text and its rows as data
+    (:data:`LEDGER_MIME`).
     """
 
-    HEADER = ("id", "§", "claim", "unit", "report", "ours (report's method)", "converged",
-              "report's method", "model", "cause and note")
-
     def __init__(self, notebook: str, parameters: dict | None = None,
-                 report_parameters: dict | None = None, method: str = "the report's method") -> None:
-        self.notebook = _check_name("notebook", notebook)
+                 report_parameters: dict | None = None,
+                 method: str = "the report's method") -> None:
+        self.notebook = _kind("notebook", notebook, _FILE_NAME, "a file name of letters, digits, "
+                              "'_', '-' and '.' (no '/' or leading '.')")
         self.report_case = parameters == report_parameters
-        self.method = _check_type("method", method, str, "a string")
+        self.method = _kind("method", method, str, "a string")
         self.rows: list[Claim] = []
 
     def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
@@ -1450,72 +1421,34 @@ class Ledger:
         ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
         when nothing is printed.  ``method``: ours by the report's method; ``converged``: the
         model's converged value [unit].  ``explained=(value, cause)``: a computation that
-        reproduces the printed value and what it did differently; it is checked like
-        ``method``, and a difference it reproduces is "differs — explained".
-        ``model_explained``: the same for the model's verdict, when its cause is another.
-        ``ruled_out``: what was tried when it stays unexplained.  ``inconsistent``: where the
-        report contradicts itself.  ``about_method``: the claim is about the method (a step
-        size), so the model verdict is "n/a".  ``given``: why the value is an input of ours,
-        not a test (both verdicts "n/a").  ``applies`` overrides the parameter comparison for
-        a claim that rests on fewer parameters.  ``source``: where the printed value comes
-        from (:data:`SOURCES`).
+        reproduces the printed value and what it did differently; a difference it reproduces
+        is "differs — explained".  ``model_explained``: the same for the model's verdict, when
+        its cause is another.  ``ruled_out``: what was tried when it stays unexplained.
+        ``inconsistent``: where the report contradicts itself.  ``about_method``: a claim
+        about the method (a step size): the model verdict is "n/a".  ``given``: why the value
+        is an input of ours (both "n/a").  ``applies`` overrides the parameter comparison for
+        a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`.
         """
-        for name, text in dict(id=id, section=section, claim=claim, unit=unit, note=note,
-                               ruled_out=ruled_out, inconsistent=inconsistent, given=given,
-                               question=question).items():
-            _check_type(name, text, str, "a string")
-        source = _check_choice("source", source, SOURCES)
+        texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
+                     ruled_out=ruled_out, inconsistent=inconsistent, question=question)
+        for name, text in (*texts.items(), ("source", source)):
+            _kind(name, text, SOURCES if name == "source" else str, "a string")
         limits = None if report is None else agreement(report)
-        method, converged = (None if v is None else _check_real(name, v) for name, v in
+        method, converged = (None if v is None else _real(name, v) for name, v in
                              (("method", method), ("converged", converged)))
-        explained, model_explained = (_check_explanation(name, pair) for name, pair in
+        explained, model_explained = (_explanation(name, pair) for name, pair in
                                       (("explained", explained),
                                        ("model_explained", model_explained)))
-        _check_type("about_method", about_method, bool, "True or False")
-        if not (self.report_case if applies is None else _check_type("applies", applies, bool,
-                                                                     "True, False or None")):
-            limits, report = None, None
-            verdicts, causes = ["n/a", "n/a"], ["the run does not use the report's parameters"]
-        elif limits is None or given:
-            verdicts, causes = ["n/a", "n/a"], [given or "nothing printed to compare with"]
-        elif inconsistent:
-            verdicts, causes = ["report inconsistent"] * 2, [inconsistent]
-        else:
-            method_agrees = method is not None and limits.low <= method <= limits.high
-            verdicts, causes = [], []
-            for value, is_model in ((method, False), (converged, True)):
-                reason = model_explained if is_model and model_explained else explained
-                # A model explanation of its own replaces "an artefact of the method".
-                artefact = is_model and method_agrees and not model_explained
-                verdict, cause = self._verdict(limits, value, is_model and about_method,
-                                               artefact, reason, ruled_out, unit)
-                if is_model and model_explained and cause:
-                    cause = f"model: {cause}"
-                verdicts.append(verdict)
-                causes += [cause] if cause and cause not in causes else []
+        _kind("about_method", about_method, bool, "True or False")
+        applies = self.report_case if applies is None else _kind(
+            "applies", applies, bool, "True, False or None")
+        verdicts, causes = _verdicts(limits, method, converged, applies, given, inconsistent,
+                                     about_method, explained, model_explained, ruled_out,
+                                     unit, self.method)
         self.rows = [r for r in self.rows if r.id != id] + [Claim(
-            id, section, claim, unit, report, limits.rule if limits else "", method, converged,
-            *verdicts, "; ".join(causes), question, note, source)]
-
-    def _verdict(self, limits: Agreement, value: float | None, about_method: bool,
-                 method_agrees: bool, explained: tuple[float, str] | None, ruled_out: str,
-                 unit: str) -> tuple[str, str]:
-        """One verdict and its cause, for ours by the method or (``method_agrees`` known)
-        for the converged value."""
-        if about_method:
-            return "n/a", "model: n/a, a claim about the method (its step)"
-        if value is None:
-            return "n/a", ""
-        if limits.low <= value <= limits.high:
-            return "reproduced", ""
-        if method_agrees:
-            return "differs — explained", (f"an artefact of {self.method}: that method gives the "
-                                           "printed value, the converged solution does not")
-        if explained is not None and limits.low <= explained[0] <= limits.high:
-            return "differs — explained", f"{explained[1]}: gives {limits.shown(explained[0])} {unit}"
-        tried = "" if explained is None else (
-            f"tried {explained[1]} ({limits.shown(explained[0])} {unit}); ")
-        return "differs — unexplained", f"unexplained; {tried}ruled out: {ruled_out or 'nothing yet'}"
+            id, section, claim, unit, report if applies else None,
+            limits.rule if limits and applies else "", method, converged, *verdicts, causes,
+            question, note, source)]
 
     def counts(self) -> dict[str, dict[str, int]]:
         """Number of rows per verdict, for each of the two verdicts."""
@@ -1531,10 +1464,10 @@ class Ledger:
         path.write_text(text + "\n", encoding="utf-8")
         return path
 
-    def _cells(self) -> list[list[str]]:
-        return [[r.id, r.section, r.claim, r.unit, r.report or "n/a", r.shown(r.method),
-                 r.shown(r.converged), r.verdict_text("method"), r.verdict_text("model"),
-                 "; ".join(filter(None, (r.cause, r.question and f"open: {r.question}", r.note)))]
+    def table(self) -> list[dict[str, str]]:
+        """The rows as shown, by column heading, with the bare verdicts and the source."""
+        return [{**{heading: cell(r) for heading, cell in COLUMNS}, "method_verdict":
+                 r.method_verdict, "model_verdict": r.model_verdict, "source": r.source}
                 for r in self.rows]
 
     def __repr__(self) -> str:
@@ -1543,21 +1476,72 @@ class Ledger:
                                                      self.counts().values(), strict=True))
         lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({summary})",
                  f"Precision rule: {PRECISION_RULE}"]
-        for row in self._cells():
-            lines += [" | ".join(row[:9])] + (["    " + row[9]] if row[9] else [])
+        for row in self.table():
+            cells = [row[heading] for heading, _ in COLUMNS]
+            lines += [" | ".join(cells[:-1])] + (["    " + cells[-1]] if cells[-1] else [])
         return "\n".join(lines)
 
-    def _repr_markdown_(self) -> str:
-        lines = [HOW_TO_READ, "",
-                 "| " + " | ".join(self.HEADER) + " |", "|" + "---|" * len(self.HEADER)]
-        for row in self._cells():
-            row[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**" for v in row[7:9]]
-            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in row) + " |")
-        return "\n".join(lines)
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
+        lines = [HOW_TO_READ, "", "| " + " | ".join(h for h, _ in COLUMNS) + " |",
+                 "|" + "---|" * len(COLUMNS)]
+        for row in self.table():
+            cells = [row[heading] for heading, _ in COLUMNS]
+            cells[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**"
+                          for v in cells[7:9]]
+            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        return {"text/plain": repr(self), "text/markdown": "\n".join(lines),
+                LEDGER_MIME: self.table()}
 
 
-# 7. Plots, figures and explorers.
-#    Plot helpers take ax=None and return the Axes; one place sets the style.
+def _verdicts(limits: Agreement | None, method: float | None, converged: float | None,
+              applies: bool, given: str, inconsistent: str, about_method: bool,
+              explained: tuple | None, model_explained: tuple | None, ruled_out: str,
+              unit: str, method_name: str) -> tuple[list[str], str]:
+    """The two verdicts of a claim and their causes, by :data:`PRECISION_RULE`."""
+    if not applies:
+        return ["n/a", "n/a"], "the run does not use the report's parameters"
+    if limits is None or given:
+        return ["n/a", "n/a"], given or "nothing printed to compare with"
+    if inconsistent:
+        return ["report inconsistent"] * 2, inconsistent
+    method_agrees = method is not None and limits.low <= method <= limits.high
+    verdicts, causes = [], []
+    for value, is_model in ((method, False), (converged, True)):
+        reason = model_explained if is_model and model_explained else explained
+        if is_model and about_method:
+            verdict, cause = "n/a", "model: n/a, a claim about the method (its step)"
+        elif value is None:
+            verdict, cause = "n/a", ""
+        elif limits.low <= value <= limits.high:
+            verdict, cause = "reproduced", ""
+        elif is_model and method_agrees and not model_explained:  # the method's own artefact
+            verdict, cause = "differs — explained", (f"an artefact of {method_name}: that method "
+                                                     "gives the printed value, the converged "
+                                                     "solution does not")
+        elif reason is not None and limits.low <= reason[0] <= limits.high:
+            verdict = "differs — explained"
+            cause = f"{reason[1]}: gives {limits.shown(reason[0])} {unit}"
+        else:
+            tried = ("" if reason is None
+                     else f"tried {reason[1]} ({limits.shown(reason[0])} {unit}); ")
+            verdict, cause = "differs — unexplained", (f"unexplained; {tried}ruled out: "
+                                                       f"{ruled_out or 'nothing yet'}")
+        cause = f"model: {cause}" if is_model and model_explained and cause else cause
+        verdicts.append(verdict)
+        causes += [cause] if cause and cause not in causes else []
+    return verdicts, "; ".join(causes)
+
+
+def _explanation(name: str, pair: Any) -> tuple[float, str] | None:
+    """None, or a (value, cause) pair: a number and a string."""
+    if pair is None:
+        return None
+    _kind(name, pair, tuple, "a pair (value, cause)", test=lambda p: len(p) == 2)
+    return (_real(name, pair[0], "its value"),
+            _kind(name, pair[1], str, "(value, cause as a string)"))
+
+
+# 10. Plots, figures and explorers: plot helpers take ax=None and return the Axes.
 #: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
 BATCH_ENV = "GLIDER_BATCH"
 
@@ -1567,8 +1551,7 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     set), one call of ``function`` with its defaults: nbclient can deadlock on
     widget messages (jupyter/nbclient#312).  ``controls`` go to ``interact``.
     """
-    if not callable(function):
-        raise ValueError(f"function must be a function that draws; got {_describe(function)}")
+    _kind("function", function, Callable, "a function that draws")
     if os.environ.get(BATCH_ENV, "") not in ("", "0"):
         function()
         names = ", ".join(controls)
@@ -1585,16 +1568,18 @@ def printed(value: float, spec: str, below: float, unit: str = "") -> str:
     Round-off differs between CPUs and stored outputs are compared as text: a
     quantity that is zero up to rounding is printed as a bound, never as digits.
     """
-    value = _check_real("value", value)
-    below = _check_range("below", below, unit, above=0.0)
+    value = _real("value", value)
+    below = _real("below", below, unit, above=0.0)
     text = f"< {below:g}" if abs(value) < below else format(value, spec)
     return f"{text} {unit}".rstrip()
 
 
 def save_figure(fig: plt.Figure, name: str) -> None:
     """Save ``fig`` as ``<BUILD>/figures/<name>.png``."""
-    _check_type("fig", fig, plt.Figure, "a matplotlib Figure")
-    path = BUILD / "figures" / f"{_check_name('name', name)}.png"
+    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
+    name = _kind("name", name, _FILE_NAME, "a file name of letters, digits, '_', '-' and '.' "
+                 "(no '/' or leading '.')")
+    path = BUILD / "figures" / f"{name}.png"
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
 
@@ -1609,13 +1594,12 @@ def describe_figure(fig: plt.Figure) -> str:
 
     A notebook shows this as the figure's plain text and the report as its alt text.
     """
-    _check_type("fig", fig, plt.Figure, "a matplotlib Figure")
-    suptitle = fig.get_suptitle()
+    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     if not titles:
         titles = [f"{ax.get_ylabel()} against {ax.get_xlabel()}" for ax in fig.axes
                   if ax.get_xlabel() and ax.get_ylabel()]
-    return "; ".join(dict.fromkeys(filter(None, (suptitle, *titles)))) or "a figure"
+    return "; ".join(dict.fromkeys(filter(None, (fig.get_suptitle(), *titles)))) or "a figure"
 
 
 def use_style() -> None:
@@ -1639,16 +1623,15 @@ def use_style() -> None:
             plt.Figure, lambda fig, printer, cycle: printer.text(describe_figure(fig)))
 
 
-def _plot(ax: plt.Axes, *data: Any, **style: Any) -> None:
-    """``ax.plot`` with matplotlib's complaints about a style keyword as a ValueError."""
+def _plot(ax: plt.Axes | None, *data: Any, **style: Any) -> plt.Axes:
+    """``ax.plot`` on ``ax`` (a new figure when None), matplotlib's complaints about a style
+    keyword as a ValueError."""
+    ax = plt.subplots()[1] if ax is None else _kind("ax", ax, plt.Axes, "a matplotlib Axes")
     try:
         ax.plot(*data, **style)
     except (AttributeError, TypeError, ValueError) as error:
         raise ValueError(f"style {sorted(style)} is not accepted by Axes.plot: {error}") from None
-
-
-def _axes(ax: plt.Axes | None) -> plt.Axes:
-    return plt.subplots()[1] if ax is None else _check_type("ax", ax, plt.Axes, "a matplotlib Axes")
+    return ax
 
 
 def plot_time_series(flight: Flight, quantity: str = "V", ax: plt.Axes | None = None,
@@ -1656,19 +1639,18 @@ def plot_time_series(flight: Flight, quantity: str = "V", ax: plt.Axes | None = 
     """Plot ``quantity`` ("V", "theta", "x" or "y") of a flight or batch against time
     on ``ax`` (a new figure when None); ``style`` goes to ``Axes.plot``.  Returns the Axes.
     """
-    _check_type("flight", flight, Flight, "a gh.Flight")
-    quantity = _check_choice("quantity", quantity, ("V", "theta", "x", "y"))
-    ax = _axes(ax)
-    _plot(ax, flight.t, getattr(flight, quantity), **style)
+    _kind("flight", flight, Flight, "a gh.Flight")
+    quantity = _kind("quantity", quantity, ("V", "theta", "x", "y"))
+    ax = _plot(ax, flight.t, getattr(flight, quantity), **style)
     ax.set(xlabel=LABELS["t"], ylabel=LABELS[quantity])
     return ax
 
 
 def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) -> plt.Axes:
-    """Plot height y [m] against distance x [m] of a flight or batch; as :func:`plot_time_series`."""
-    _check_type("flight", flight, Flight, "a gh.Flight")
-    ax = _axes(ax)
-    _plot(ax, flight.x, flight.y, **style)
+    """Plot height y [m] against distance x [m] of a flight or batch; as
+    :func:`plot_time_series`."""
+    _kind("flight", flight, Flight, "a gh.Flight")
+    ax = _plot(ax, flight.x, flight.y, **style)
     ax.set(xlabel=LABELS["x"], ylabel=LABELS["y"])
     return ax
 
@@ -1678,7 +1660,7 @@ def mark_vertical_exaggeration(ax: plt.Axes) -> float:
     horizontal one (metres per inch across over metres per inch up), and return it [-].
     Call it once the limits are final.
     """
-    ax = _check_type("ax", ax, plt.Axes, "a matplotlib Axes")
+    ax = _kind("ax", ax, plt.Axes, "a matplotlib Axes")
     width, height = ax.figure.get_size_inches() * ax.get_position().size
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     factor = (abs(x1 - x0) / width) / (abs(y1 - y0) / height)
@@ -1692,57 +1674,51 @@ def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
     """Plot theta [rad] against V [m/s]; ``wrap`` folds theta into (-pi, pi], breaking the
     line where it jumps.  As :func:`plot_time_series`.
     """
-    _check_type("flight", flight, Flight, "a gh.Flight")
-    _check_type("wrap", wrap, bool, "True or False")
-    ax = _axes(ax)
-    theta = np.ma.asarray(flight.theta)
-    V = np.ma.asarray(flight.V)
+    _kind("flight", flight, Flight, "a gh.Flight")
+    _kind("wrap", wrap, bool, "True or False")
+    theta, V = np.ma.asarray(flight.theta), np.ma.asarray(flight.V)
     if wrap:
         wrapped = np.ma.MaskedArray(np.pi - np.mod(np.pi - np.ma.getdata(theta), 2 * np.pi),
                                     mask=np.ma.getmask(theta))
         jump = np.zeros(wrapped.shape, dtype=bool)
         jump[1:] = np.abs(np.diff(np.ma.getdata(wrapped), axis=0)) > np.pi
-        theta = np.ma.masked_where(jump, wrapped)
-        V = np.ma.masked_where(jump, V)
-    _plot(ax, V, theta, **style)
+        theta, V = np.ma.masked_where(jump, wrapped), np.ma.masked_where(jump, V)
+    ax = _plot(ax, V, theta, **style)
     ax.set(xlabel=LABELS["V"], ylabel=LABELS["theta"])
     return ax
 
 
-def plot_direction_field(glider: Glider, V_range: tuple[float, float] = (10.0, 40.0),
+def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0),
                          theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
                          ax: plt.Axes | None = None, resolution: int = 200) -> plt.Axes:
     """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s] x ``theta_range`` [rad]: shading
     for the four sign pairs, dV/dt = 0 solid, dtheta/dt = 0 dashed, arrows for the
     direction (not to scale), a star at the steady glide.  Returns the Axes.
     """
-    _check_type("glider", glider, Glider, "a gh.Glider")
-    V_range = _check_window("V_range", V_range, "m/s", positive=True)
-    theta_range = _check_window("theta_range", theta_range, "rad")
-    resolution = int(_check_range("resolution", resolution, "points", at_least=2, at_most=2000))
-    ax = _axes(ax)
-    V = np.linspace(*V_range, resolution)
-    theta = np.linspace(*theta_range, resolution)
-    VV, TT = np.meshgrid(V, theta)
+    _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    V_range = _reals("V_range", V_range, "m/s", positive=True, pair=True)
+    theta_range = _reals("theta_range", theta_range, "rad", pair=True)
+    resolution = int(_real("resolution", resolution, "points", at_least=2, at_most=2000))
+    ax = plt.subplots()[1] if ax is None else _kind("ax", ax, plt.Axes, "a matplotlib Axes")
+    VV, TT = np.meshgrid(np.linspace(*V_range, resolution), np.linspace(*theta_range, resolution))
     dV, dtheta, _, _ = rhs(glider, VV, TT)
-    quadrant = 2 * (dV > 0) + (dtheta > 0)
     colours = ["#f4cccc", "#fce5cd", "#cfe2f3", "#d9ead3"]
-    ax.contourf(VV, TT, quadrant, levels=[-0.5, 0.5, 1.5, 2.5, 3.5], colors=colours)
+    ax.contourf(VV, TT, 2 * (dV > 0) + (dtheta > 0), levels=[-0.5, 0.5, 1.5, 2.5, 3.5],
+                colors=colours)
     ax.contour(VV, TT, dV, levels=[0.0], colors="k", linewidths=1.5)
     ax.contour(VV, TT, dtheta, levels=[0.0], colors="k", linewidths=1.5, linestyles="--")
-    step = max(resolution // 15, 1)
-    scale = np.hypot(dV / np.ptp(V_range), dtheta / np.ptp(theta_range))
+    step, span = max(resolution // 15, 1), (np.ptp(V_range), np.ptp(theta_range))
+    scale = np.hypot(dV / span[0], dtheta / span[1])
     scale[scale == 0] = 1.0
-    ax.quiver(VV[::step, ::step], TT[::step, ::step],
-              (dV / np.ptp(V_range) / scale)[::step, ::step],
-              (dtheta / np.ptp(theta_range) / scale)[::step, ::step],
-              angles="xy", color="0.3", width=0.003)
+    every = (slice(None, None, step),) * 2
+    ax.quiver(VV[every], TT[every], (dV / span[0] / scale)[every],
+              (dtheta / span[1] / scale)[every], angles="xy", color="0.3", width=0.003)
     V_eq, theta_eq = equilibrium(glider)
     if V_range[0] <= V_eq <= V_range[1] and theta_range[0] <= theta_eq <= theta_range[1]:
         ax.plot([V_eq], [theta_eq], "k*", markersize=12)
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
     labels = ["V falls, θ falls", "V falls, θ rises", "V rises, θ falls", "V rises, θ rises"]
-    ax.legend(handles, labels, loc="upper right", fontsize="small", framealpha=0.8, frameon=True)
+    ax.legend([plt.Rectangle((0, 0), 1, 1, color=c) for c in colours], labels, loc="upper right",
+              fontsize="small", framealpha=0.8, frameon=True)
     ax.set(xlabel=LABELS["V"], ylabel=LABELS["theta"], xlim=V_range, ylim=theta_range)
     return ax
 
@@ -1755,10 +1731,10 @@ def plot_stability_region(method: str, ax: plt.Axes | None = None,
     ``im_range``, its boundary drawn; ``style`` goes to the shading (``contourf``).
     Returns the Axes.
     """
-    method = _check_choice("method", method, METHODS)
-    re_range = _check_window("re_range", re_range, "(dimensionless)")
-    im_range = _check_window("im_range", im_range, "(dimensionless)")
-    ax = _axes(ax)
+    method = _kind("method", method, METHODS)
+    re_range = _reals("re_range", re_range, "(dimensionless)", pair=True)
+    im_range = _reals("im_range", im_range, "(dimensionless)", pair=True)
+    ax = plt.subplots()[1] if ax is None else _kind("ax", ax, plt.Axes, "a matplotlib Axes")
     re, im = np.meshgrid(np.linspace(*re_range, 400), np.linspace(*im_range, 400))
     size = np.abs(amplification_factor(method, re + 1j * im))
     ax.contourf(re, im, size, levels=[0.0, 1.0], **{"colors": ["#cfe2f3"], **style})
@@ -1769,12 +1745,118 @@ def plot_stability_region(method: str, ax: plt.Axes | None = None,
     return ax
 
 
-def _check_window(name: str, window: Any, unit: str, *, positive: bool = False) -> tuple:
-    """A (low, high) pair of finite numbers with low < high."""
-    if not isinstance(window, tuple | list) or len(window) != 2:
-        raise ValueError(f"{name} must be a pair (low, high) in {unit}; got {_describe(window)}")
-    low, high = (_check_values(f"{name}[{k}]", v, unit, positive=positive)
-                 for k, v in enumerate(window))
-    if not (np.ndim(low) == np.ndim(high) == 0 and low < high):
-        raise ValueError(f"{name} must be (low, high) with low < high; got {window!r}")
-    return float(low), float(high)
+# 11. The input checks: every bad value a ValueError naming the parameter and its range.
+_FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")  # a file stem that stays put
+
+
+def _describe(value: Any) -> str:
+    text = repr(value)
+    return f"{text[:60]}{'...' if len(text) > 60 else ''} (a {type(value).__name__})"
+
+
+def _real(name: str, value: Any, unit: str = "", *, above: float | None = None,
+          at_least: float | None = None, at_most: float | None = None,
+          whole: bool = False) -> float:
+    """``value`` as a finite float, within an open (``above``) or closed lower bound and a
+    closed upper one (and a whole number if ``whole``); else a ValueError naming ``name``."""
+    low, open_low = (above, True) if above is not None else (at_least, False)
+    if low is not None and at_most is not None:
+        rule = f"in {'(' if open_low else '['}{low:g}, {at_most:g}]"
+    elif low is not None or at_most is not None:
+        rule = f"{'>' if open_low else '>='} {low:g}" if low is not None else f"<= {at_most:g}"
+    else:
+        rule = "in" if unit else ""
+    rule = f"{rule} {unit}".strip()
+    if isinstance(value, str):
+        try:
+            float(value)
+            hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill "
+                    f"use -p {name} {value}, not -r")
+        except ValueError:
+            hint = ""
+        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}, not the "
+                         f"string {value!r}{hint}")
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}; got "
+                         f"{_describe(value)}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be a finite number{f' ({rule})' if rule else ''}; "
+                         f"got {number!r}")
+    if ((above is not None and not number > above) or (at_least is not None and number < at_least)
+            or (at_most is not None and number > at_most)):
+        raise ValueError(f"{name} must be {rule}; got {number:g}")
+    if whole and number != round(number):
+        raise ValueError(f"{name} must be a whole number{f' ({rule})' if rule else ''}; "
+                         f"got {value!r}")
+    return number
+
+
+def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
+           pair: bool = False) -> Any:
+    """A number, or an array of numbers, all finite (and > 0 when ``positive``); with
+    ``pair``, a (low, high) pair of numbers with low < high."""
+    if pair:
+        if not isinstance(value, tuple | list) or len(value) != 2:
+            raise ValueError(f"{name} must be a pair (low, high) in {unit}; got {_describe(value)}")
+        low, high = (_reals(f"{name}[{k}]", v, unit, positive=positive)
+                     for k, v in enumerate(value))
+        if not (np.ndim(low) == np.ndim(high) == 0 and low < high):
+            raise ValueError(f"{name} must be (low, high) with low < high; got {value!r}")
+        return float(low), float(high)
+    rule = f"> 0 {unit}".strip() if positive else (f"in {unit}" if unit else "")
+    if not isinstance(value, np.ndarray | list | tuple):
+        return _real(name, value, unit, above=0.0) if positive else _real(name, value, unit)
+    try:
+        array = np.asarray(value)
+    except ValueError:
+        raise ValueError(f"{name} must be a number or an array of numbers; "
+                         f"got {_describe(value)}") from None
+    if array.size == 0 or array.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must hold numbers ({rule}); got {_describe(value)}")
+    if array.dtype.kind != "f":
+        array = array.astype(float)
+    bad = ~np.isfinite(array)
+    if positive:
+        bad |= array <= 0
+    if bad.any():
+        index = tuple(int(i[0]) for i in np.nonzero(bad))
+        raise ValueError(f"{name}{list(index)} must be a finite number ({rule}); "
+                         f"got {array[index]!r}")
+    return array
+
+
+def _kind(name: str, value: Any, kind: Any, what: str = "", *,
+          test: Callable[[Any], bool] | None = None) -> Any:
+    """``value`` if it is one of ``kind`` (a tuple of strings: the choices), matches it (a
+    compiled pattern) or is an instance of it (a type) -- and passes ``test``; else a
+    ValueError naming ``name`` and what it must be."""
+    if isinstance(kind, tuple):
+        ok, what = isinstance(value, str) and value in kind, f"one of {kind}"
+    elif isinstance(kind, re.Pattern):
+        ok = isinstance(value, str) and kind.fullmatch(value) is not None
+    else:
+        ok = isinstance(value, kind)
+    if not ok or (test is not None and not test(value)):
+        raise ValueError(f"{name} must be {what}; got {_describe(value)}")
+    return value
+
+
+def _starts(V0: Any, theta0: Any, x0: Any, y0: Any) -> tuple:
+    """The start of :func:`simulate`: four floats, or four float arrays of one length."""
+    starts = [np.asarray(_reals(name, value, unit, positive=name == "V0"), dtype=float) for
+              name, value, unit in (("V0", V0, "m/s"), ("theta0", theta0, "rad"),
+                                    ("x0", x0, "m"), ("y0", y0, "m"))]
+    for name, start in zip(("V0", "theta0", "x0", "y0"), starts, strict=True):
+        if start.ndim > 1:
+            raise ValueError(f"{name} must be a number or a 1-D array; got shape {start.shape}")
+    try:
+        starts = np.broadcast_arrays(*starts)
+    except ValueError:
+        raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
+                         f"got lengths {[np.size(a) for a in starts]}") from None
+    if starts[0].ndim == 1:
+        return tuple(a.copy() for a in starts)
+    return tuple(float(a) for a in starts)

@@ -129,7 +129,8 @@ def main() -> int:
                "median_s": median, "min_s": min(times), "max_s": max(times),
                "steps_per_s": steps / median, "rhs_per_s": evaluations / median,
                "x_error_m": None, "peak_V_error": None, "peak_t_error": None,
-               "ratio_to_baseline": ratio, "peak_memory_MiB": None if memory is None else memory / 2**20}
+               "ratio_to_baseline": ratio,
+               "peak_memory_MiB": None if memory is None else memory / 2**20}
         if flight is not None:
             row["x_error_m"] = float(flight.x[-1]) - x_exact
             peaks = gh.velocity_peaks(flight)
@@ -168,23 +169,44 @@ def main() -> int:
             record(f"batch of {size}, {BATCH_T_END:g} s", f"gh {method}", "1/64 s", times,
                    flight_steps, flight_steps * gh.EVALUATIONS_PER_STEP[method], None,
                    (flight_steps / statistics.median(times)) / base_rate, peak_memory(run))
-            rows[-1]["statuses"] = {s: int(n) for s, n in zip(*np.unique(batch.status, return_counts=True),
-                                                                strict=True)}
+            statuses, numbers = np.unique(batch.status, return_counts=True)
+            rows[-1]["statuses"] = {s: int(n) for s, n in zip(statuses, numbers, strict=True)}
 
+    # Keeping every step against keeping none, 1 000 flights x 12 800 steps: the kept states
+    # should cost little beyond the integration, and little memory beyond their own bytes.
+    V_starts, theta_starts = rng.uniform(10.0, 40.0, 1_000), rng.uniform(-0.5, 0.5, 1_000)
+    keeping = {}
+    for label, every in (("every step kept", 1), ("none kept", None)):
+        def run(every=every):
+            return gh.simulate(glider, V_starts, theta_starts, BATCH_T_END, DT, sample_every=every)
+
+        batch, times = timed(run, repeats=3)
+        flight_steps = 1_000 * n_batch
+        record(f"batch of 1000, {label}", "gh euler", "1/64 s", times, flight_steps,
+               flight_steps, None, (flight_steps / statistics.median(times)) / base_rate,
+               peak_memory(run))
+        kept_bytes = sum(np.ma.getdata(getattr(batch, q)).size * 8
+                         for q in ("V", "theta", "x", "y"))
+        rows[-1]["returned_MiB"] = kept_bytes / 2**20
+        keeping[label] = rows[-1]
     header = (f"{'case':<22} {'method':<22} {'step':>9} {'median s':>9} {'min s':>8} {'max s':>8} "
               f"{'steps/s':>10} {'x err (m)':>10} {'peak V err':>10} {'ratio':>8}")
-    print(f"Benchmark on {platform.machine()}, {platform.python_version()}, numpy {np.__version__}; "
+    print(f"Benchmark on {platform.machine()}, {platform.python_version()}, "
+          f"numpy {np.__version__}; "
           f"median of {REPEATS} after a warm-up; ratio = speed relative to the Appendix C loop")
     print(header)
     for r in rows:
         def f(v, spec):
             return f"{'-':>10}" if v is None else format(v, spec)
-        print(f"{r['case']:<22} {r['method']:<22} {r['step']:>9} {r['median_s']:>9.4f} {r['min_s']:>8.4f} "
+        print(f"{r['case']:<22} {r['method']:<22} {r['step']:>9} {r['median_s']:>9.4f} "
+              f"{r['min_s']:>8.4f} "
               f"{r['max_s']:>8.4f} {r['steps_per_s']:>10.3g} {f(r['x_error_m'], '+10.3g')} "
               f"{f(r['peak_V_error'], '+10.2g')} {r['ratio_to_baseline']:>8.1f}"
               + (f"  peak memory {r['peak_memory_MiB']:.0f} MiB" if r["peak_memory_MiB"] else ""))
     euler_row, rk4_row, ref_row = rows[1], rows[2], rows[3]
-    batch_row = next(r for r in rows if r["case"].startswith("batch of 10000") and "euler" in r["method"])
+    batch_row = next(r for r in rows
+                     if r["case"].startswith("batch of 10000") and "euler" in r["method"])
+    kept, none = keeping["every step kept"], keeping["none kept"]
     checks = [
         ("RK4 |x error| < 1 m and >= 25x the baseline",
          abs(rk4_row["x_error_m"]) < 1 and rk4_row["ratio_to_baseline"] >= TARGETS["rk4 ratio"]),
@@ -194,8 +216,14 @@ def main() -> int:
          batch_row["ratio_to_baseline"] >= TARGETS["batch ratio"]
          and batch_row["peak_memory_MiB"] < 2048),
         ("reference on the 2000 s flight < 2 s", ref_row["median_s"] < TARGETS["reference s"]),
+        (("a batch keeping every step >= 0.7x the throughput of one keeping none "
+          f"({kept['steps_per_s'] / none['steps_per_s']:.2f}x)"),
+         kept["steps_per_s"] >= 0.7 * none["steps_per_s"]),
+        (("... and its peak memory <= 1.3x the bytes of the returned arrays "
+          f"({kept['peak_memory_MiB'] / kept['returned_MiB']:.2f}x)"),
+         kept["peak_memory_MiB"] <= 1.3 * kept["returned_MiB"]),
     ]
-    feedback_rows, feedback_checks = feedback()
+    feedback_rows, feedback_checks = feedback() if "--integrators" not in sys.argv else ([], [])
     checks += feedback_checks
     for text, ok in checks:
         print(f"{'PASS' if ok else 'MISS'}  {text}")
@@ -262,7 +290,8 @@ def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)
         floor_nb = folder / "floor.ipynb"
-        nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("import glider_helpers as gh")])
+        cell = nbformat.v4.new_code_cell("import glider_helpers as gh")
+        nb = nbformat.v4.new_notebook(cells=[cell])
         nbformat.write(nb, floor_nb)
         floor = statistics.median(run_notebook(floor_nb, folder)[0] for _ in range(3))
         rows.append({"what": "floor: papermill, one cell importing the helper", "seconds": floor})

@@ -92,16 +92,19 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
     ledger = gh.Ledger("99_test")
     ledger.add("a", "1", "claim", "m", "2.50", 2.5, 2.49, note="x")
     rows = json.loads(ledger.save().read_text(encoding="utf-8"))
-    assert (rows[0]["method_verdict"], rows[0]["model_verdict"]) == ("reproduced", "differs — explained")
+    assert (rows[0]["method_verdict"], rows[0]["model_verdict"]) == ("reproduced",
+                                                                     "differs — explained")
     assert {"id", "section", "claim", "unit", "report", "rule", "method", "converged",
-            "method_verdict", "model_verdict", "cause", "question", "note", "source"} == set(rows[0])
+            "method_verdict", "model_verdict", "cause", "question", "note",
+            "source"} == set(rows[0])
 
 
 def test_text_and_markdown_show_the_rule_and_every_row():
     ledger = gh.Ledger("t")
     ledger.add("a", "1", "first", "m", "1.0", 1.0)
     ledger.add("b", "2", "second | piped", "m", "1.0", 3.0)
-    text, markdown = repr(ledger), ledger._repr_markdown_()
+    bundle = ledger._repr_mimebundle_()
+    text, markdown = bundle["text/plain"], bundle["text/markdown"]
     assert "2 claims (report's method: 1 reproduced, 1 differs — unexplained; model: 2 n/a)" in text
     assert gh.PRECISION_RULE in text
     assert markdown.startswith(gh.HOW_TO_READ)  # the verdict words and the rule, linked

@@ -1,5 +1,6 @@
 """The symbolic model and what is derived from it: equilibrium, Jacobian, eigenvalues."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,7 +32,8 @@ def test_equilibrium_matches_equations_4_1_and_4_2(CD, CL):
     glider = gh.Glider(CD=CD, CL=CL)
     V_eq, theta_eq = gh.equilibrium(glider)
     assert theta_eq == pytest.approx(-math.atan(CD / CL), rel=1e-14)
-    assert V_eq == pytest.approx(math.sqrt(glider.m * glider.g * math.cos(theta_eq) / CL), rel=1e-14)
+    V_closed = math.sqrt(glider.m * glider.g * math.cos(theta_eq) / CL)
+    assert V_eq == pytest.approx(V_closed, rel=1e-14)
 
 
 @pytest.mark.parametrize(("CD", "CL"), list(TABLE_4_1))
@@ -52,7 +54,7 @@ def test_jacobian_matches_central_differences(CD, CL):
 def test_numeric_rhs_is_the_sympy_expression(glider):
     M = gh.MODEL
     state = {M.V: 37.0, M.theta: 0.3}
-    params = dict(zip(M.parameters, glider.values, strict=True))
+    params = glider.substitutions
     exact = [float(e.subs({**state, **params})) for e in M.rhs]
     assert gh.rhs(glider, 37.0, 0.3) == pytest.approx(exact, rel=1e-14)
 
@@ -102,7 +104,7 @@ def test_drag_free_glider_is_undamped():
 
 def test_the_helper_defaults_are_the_report_values():
     # Table 2.1 and Section 3.1.4: what every notebook relies on when it passes nothing.
-    assert gh.Glider().values == (390.0, 9.81, 0.04, 1.48)
+    assert gh.Glider().arguments == {"m": 390.0, "g": 9.81, "C_D": 0.04, "C_L": 1.48}
     assert gh.RHO_SEA_LEVEL == 1.225
     plane = gh.Sailplane(gh.DragPolar(0.01, 0.9, 22.5))
     assert (plane.m, plane.g, plane.rho, plane.wing_area) == (390.0, 9.81, 1.225, 10.0)
@@ -115,3 +117,44 @@ def test_the_reference_defaults_to_rtol_and_atol_1e_12(glider):
     looser = gh.reference(glider, 30.0, -0.1, 50.0, rtol=1e-11, atol=1e-11)
     assert np.array_equal(default.final, explicit.final)
     assert default.rhs_evaluations > looser.rhs_evaluations
+
+
+def thrust_rates(V, theta, m, g, C_D, C_L, T):
+    """The report's equations with a constant thrust T [N] along the path."""
+    dV, dtheta, dx, dy = gh.report_rates(V, theta, m, g, C_D, C_L)
+    return dV + T / m, dtheta, dx, dy
+
+
+THRUST = gh.Parameter("T", "T", "N", 0.0, 1e12, 0.0)
+
+
+@pytest.fixture(scope="module")
+def thrust_glider():
+    """The glider class of the report's model with a thrust term, derived the same way."""
+    return gh.glider_class(gh.derive_model(thrust_rates, (*gh.PARAMETERS, THRUST)), "ThrustGlider")
+
+
+@pytest.mark.parametrize("thrust", [0.0, 100.0, 1500.0])
+def test_a_model_with_one_more_term_goes_through_the_same_path(thrust_glider, thrust):
+    glider = thrust_glider(T=thrust)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    assert max(abs(r) for r in gh.rhs(glider, V_eq, theta_eq)[:2]) < 1e-10  # a fixed point
+    weight = glider.m * glider.g
+    assert theta_eq == pytest.approx(-math.asin((glider.CD * V_eq**2 - thrust) / weight), abs=1e-12)
+    steps = (1e-5 * V_eq, 1e-6)
+    numeric = np.empty((2, 2))
+    for col, h in enumerate(steps):
+        shift = np.eye(2)[col] * h
+        plus = np.array(gh.rhs(glider, V_eq + shift[0], theta_eq + shift[1])[:2])
+        minus = np.array(gh.rhs(glider, V_eq - shift[0], theta_eq - shift[1])[:2])
+        numeric[:, col] = (plus - minus) / (2 * h)
+    assert gh.jacobian(glider) == pytest.approx(numeric, rel=1e-6, abs=1e-9)
+    if thrust == 0.0:  # the term at 0 is the report's glider (its own expressions: last bits)
+        assert gh.equilibrium(glider) == pytest.approx(gh.equilibrium(gh.Glider()), rel=1e-14)
+        assert gh.jacobian(glider) == pytest.approx(gh.jacobian(gh.Glider()), rel=1e-13)
+
+
+def test_the_parameters_are_written_once():
+    assert [f.name for f in dataclasses.fields(gh.Glider)] == [p.field for p in gh.PARAMETERS]
+    assert [s.name for s in gh.MODEL.parameters] == [p.symbol for p in gh.PARAMETERS]
+    assert gh.Glider() == gh.Glider(**{p.field: p.default for p in gh.PARAMETERS})

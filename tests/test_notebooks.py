@@ -9,8 +9,10 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import book
+import nbcheck
 import nbformat
-import notebook_tools
+import nbrun
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -121,7 +123,8 @@ def test_the_round_off_probe_fails_a_notebook_that_prints_round_off(tmp_path):
         ("glider = gh.Glider()\nV_eq, theta_eq = gh.equilibrium(glider)\n"
         "print(f'V_eq = {V_eq:.6f} m/s')"),
         ("glide = gh.simulate(glider, V_eq, theta_eq, 100.0, 0.5, 'rk4')\n"
-        "print(f'x - V_eq cos(theta_eq) t = {glide.x[-1] - 100 * V_eq * math.cos(theta_eq):.3e} m')"),
+        "print(f'x - V_eq cos(theta_eq) t = "
+        "{glide.x[-1] - 100 * V_eq * math.cos(theta_eq):.3e} m')"),
     )])
     path = tmp_path / "roundoff.ipynb"
     nbclient.NotebookClient(nb, kernel_name="glider", resources={"metadata": {"path": str(ROOT)}},
@@ -129,13 +132,13 @@ def test_the_round_off_probe_fails_a_notebook_that_prints_round_off(tmp_path):
     nbformat.write(nb, path)
     flags = ["-q", "-rf", "-c", os.devnull]
     with ThreadPoolExecutor(2) as pool:  # two subprocesses: run them side by side
-        plain, probed = pool.map(lambda probe: notebook_tools.nbval(
+        plain, probed = pool.map(lambda probe: nbcheck.nbval(
             [str(path)], probe=probe, extra=flags, cwd=tmp_path), (False, True))
     assert plain.returncode == 0
     assert probed.returncode == 1
 
 
-REVIEWED = json.loads(notebook_tools.EXPECTED_VERDICTS.read_text(encoding="utf-8"))
+REVIEWED = json.loads(nbcheck.EXPECTED_VERDICTS.read_text(encoding="utf-8"))
 
 
 def test_every_notebook_has_reviewed_verdicts():
@@ -144,7 +147,7 @@ def test_every_notebook_has_reviewed_verdicts():
 
 def test_stored_verdicts_are_the_reviewed_ones(notebook):
     """A physics change whose outputs were regenerated shows here as moved verdicts."""
-    assert notebook_tools.stored_verdicts(notebook) == REVIEWED[notebook.stem]
+    assert nbcheck.stored_verdicts(notebook) == REVIEWED[notebook.stem]
 
 
 def test_a_moved_verdict_is_reported(tmp_path):
@@ -158,88 +161,75 @@ def test_a_moved_verdict_is_reported(tmp_path):
             (ledgers / f"{name}.json").write_text(json.dumps(
                 [{"id": claim, "method_verdict": method, "model_verdict": model}
                  for claim, (method, model) in zip(rows, moved, strict=True)]))
-    found = notebook_tools.ledger_verdicts(ledgers)
-    assert notebook_tools.verdict_changes(found) == [
+    found = nbcheck.ledger_verdicts(ledgers)
+    assert nbcheck.verdict_changes(found) == [
         f"02_step_size S9: reviewed {REVIEWED['02_step_size']['S9']!r}, now 'reproduced / n/a'"]
     del found["05_refinement"]
-    assert len(notebook_tools.verdict_changes(found)) == 1 + len(REVIEWED["05_refinement"])
+    assert len(nbcheck.verdict_changes(found)) == 1 + len(REVIEWED["05_refinement"])
 
 
 # --- notebook_tools ---------------------------------------------------------------------------
 @pytest.mark.parametrize(("text", "value"), [("3", 3), ("0.155", 0.155), ("True", True),
                                              ("None", None), ("abc", "abc"), ("1e-3", 1e-3)])
 def test_parameter_values_are_read_as_papermill_reads_them(text, value):
-    assert notebook_tools.parse_value(text) == value
+    assert nbrun.parse_value(text) == value
 
 
 def test_parameters_and_run_names():
-    parameters = notebook_tools.parse_parameters(["-p", "CD", "0.155", "-p", "CL", "5.746"])
+    parameters = nbrun.parse_parameters(["-p", "CD", "0.155", "-p", "CL", "5.746"])
     assert parameters == {"CD": 0.155, "CL": 5.746}
-    assert notebook_tools.run_name("03_simulation", parameters) == "03_simulation__CD=0.155_CL=5.746"
+    assert (nbrun.run_name("03_simulation", parameters)
+            == "03_simulation__CD=0.155_CL=5.746")
     with pytest.raises(SystemExit, match="-p NAME VALUE"):
-        notebook_tools.parse_parameters(["-p", "CD"])
+        nbrun.parse_parameters(["-p", "CD"])
 
 
 def test_unknown_parameters_are_refused():
     with pytest.raises(SystemExit, match=r"unknown parameter.*CDD"):
-        notebook_tools.check_parameters(ROOT / "notebooks" / "03_simulation.ipynb", {"CDD": 1.0})
+        nbrun.check_parameters(ROOT / "notebooks" / "03_simulation.ipynb", {"CDD": 1.0})
 
 
-def _widget_notebook(order):
-    ids = {"root": "a" * 32, "child": "b" * 32, "layout": "c" * 32}
-    models = {
-        "root": {"model_name": "VBoxModel", "state": {"children": [f"IPY_MODEL_{ids['child']}"]}},
-        "child": {"model_name": "SliderModel", "state": {"layout": f"IPY_MODEL_{ids['layout']}"}},
-        "layout": {"model_name": "LayoutModel", "state": {}},
-    }
-    nb = nbformat.v4.new_notebook()
-    cell = nbformat.v4.new_code_cell("x")
-    cell.outputs = [nbformat.v4.new_output(
-        "display_data", data={notebook_tools.WIDGET_VIEW: {"model_id": ids["root"]}})]
-    nb.cells = [cell]
-    nb.metadata["widgets"] = {notebook_tools.WIDGET_STATE: {
-        "state": {ids[k]: models[k] for k in order}}}
-    return nb
-
-
-def test_widget_ids_do_not_depend_on_the_order_models_arrive():
-    first = notebook_tools._rename_widget_ids(_widget_notebook(["root", "child", "layout"]))
-    second = notebook_tools._rename_widget_ids(_widget_notebook(["layout", "root", "child"]))
-    assert json.dumps(first.metadata) == json.dumps(second.metadata)
-    assert first.cells[0].outputs == second.cells[0].outputs
-    assert first.cells[0].outputs[0].data[notebook_tools.WIDGET_VIEW]["model_id"] == f"{1:032x}"
-
-
-def test_normalize_merges_consecutive_streams():
+def test_normalize_merges_consecutive_streams(tmp_path):
     chunks = [nbformat.v4.new_output("stream", name="stdout", text=t) for t in ("a\n", "b\n")]
     picture = nbformat.v4.new_output("display_data", data={"text/plain": "x"})
     late = nbformat.v4.new_output("stream", name="stdout", text="c\n")
-    merged = notebook_tools.merge_streams([*chunks, picture, late])
+    cell = nbformat.v4.new_code_cell("1")
+    cell.outputs = [*chunks, picture, late]
+    path = tmp_path / "nb.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(cells=[cell]), path)
+    nbrun.normalize(path)
+    merged = nbformat.read(path, as_version=4).cells[0].outputs
     assert [o.get("text") for o in merged] == ["a\nb\n", None, "c\n"]
 
 
 def test_normalize_drops_run_metadata_and_is_idempotent(tmp_path):
     path = tmp_path / "nb.ipynb"
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1")])
+    cells = [nbformat.v4.new_code_cell("1"), nbformat.v4.new_markdown_cell("text")]
+    nb = nbformat.v4.new_notebook(cells=cells, metadata={"summary": "what it does"})
     nb.metadata["papermill"] = {"duration": 1.0}
+    for cell in nb.cells:
+        cell.metadata.update(papermill={"status": "completed"}, tags=["parameters"])
     nb.cells[0].metadata["execution"] = {"iopub.status.idle": "2026-12-12T11:00:00Z"}
     nbformat.write(nb, path)
-    notebook_tools.normalize(path)
+    nbrun.normalize(path)
     once = path.read_text()
-    notebook_tools.normalize(path)
+    nbrun.normalize(path)
     assert path.read_text() == once
     assert "papermill" not in once and "iopub" not in once
+    kept = nbformat.read(path, as_version=4)
+    assert kept.metadata["summary"] == "what it does"
+    assert all(cell.metadata == {"tags": ["parameters"]} for cell in kept.cells)
 
 
 def test_the_stored_chapters_render_as_a_book(tmp_path):
     # The pages make report writes, from the stored outputs (nbval holds them equal to a run).
     report = tmp_path / "report"
     for k, path in enumerate(NOTEBOOKS):
-        notebook_tools.render(path, report, NOTEBOOKS[k - 1] if k else None,
+        book.render(path, report, NOTEBOOKS[k - 1] if k else None,
                               NOTEBOOKS[k + 1] if k + 1 < len(NOTEBOOKS) else None)
-    notebook_tools.write_index(tmp_path)
-    notebook_tools.write_book_assets(report)
-    assert notebook_tools.check_pages(report) == []
+    book.write_index(tmp_path)
+    book.write_book_assets(report)
+    assert book.check_pages(report) == []
     page = (report / "02_step_size.html").read_text(encoding="utf-8")
     assert "<title>2 · Step size</title>" in page
     assert 'href="01_data.html"' in page and 'href="03_simulation.html"' in page
@@ -260,12 +250,12 @@ def test_the_page_check_finds_what_keeps_a_report_from_reading_as_a_book(tmp_pat
         links = ["index.html"] + [f"{stems[j]}.html" for j in (k - 1, k + 1) if 0 <= j < len(stems)]
         (tmp_path / f"{stem}.html").write_text(book_page(f"Chapter {k}", links,
                                                          "<h1>A</h1><p>text</p>"))
-    assert notebook_tools.check_pages(tmp_path) == []
+    assert book.check_pages(tmp_path) == []
     (tmp_path / f"{stems[1]}.html").write_text(book_page(stems[1], ["index.html"], (
         '<script src="https://cdn.example.org/MathJax.js"></script><h2>Imports</h2>'
         '<h2>Results</h2><img src="data:image/png;base64,iVBOR">')))
     (tmp_path / "notebook.css").write_text("@import 'https://fonts.example.org/a.css';")
-    problems = "\n".join(notebook_tools.check_pages(tmp_path))
+    problems = "\n".join(book.check_pages(tmp_path))
     assert f"{stems[1]}.html: <script> loads https://cdn.example.org/MathJax.js" in problems
     assert f"title '{stems[1]}' is a file name" in problems
     assert "heading 'Imports' has nothing under it" in problems
@@ -297,7 +287,7 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
     (tmp_path / "ledger").mkdir()
     (tmp_path / "ledger" / "05_refinement.json").write_text(
         json.dumps([dataclasses.asdict(row) for row in ledger.rows]), encoding="utf-8")
-    notebook_tools.write_index(tmp_path)
+    book.write_index(tmp_path)
     soup = BeautifulSoup((tmp_path / "report" / "index.html").read_text(encoding="utf-8"),
                          features="html.parser")
     listed = {}

@@ -61,7 +61,7 @@ def test_sample_times_are_exactly_whole_steps(t_end, dt, every, method):
 
 def stages_V(method, state, dt):
     """The speeds at which one step evaluates the model, and the new speed (an independent RK4)."""
-    f = gh._bound(G)
+    f = gh.slope(G)
     if method == "euler":
         return [state[0] + dt * f(*state)[0]]
     k1 = f(*state)

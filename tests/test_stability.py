@@ -59,7 +59,8 @@ def test_a_growing_mode_has_no_stability_limit():
 def test_the_fit_finds_the_centre_of_a_decaying_swing_where_the_mean_does_not():
     t = np.linspace(500.0, 570.0, 281)
     centre, rate, omega = -0.02702, -0.0078, 0.2728
-    values = centre + np.exp(rate * (t - t[0])) * (0.01 * np.cos(omega * t) + 0.004 * np.sin(omega * t))
+    swing = 0.01 * np.cos(omega * t) + 0.004 * np.sin(omega * t)
+    values = centre + np.exp(rate * (t - t[0])) * swing
     fit = gh.fit_damped_oscillation(t, values, complex(-0.007, 0.27))
     assert fit.centre == pytest.approx(centre, abs=1e-10)
     assert (fit.rate, fit.omega) == (pytest.approx(rate, rel=1e-6), pytest.approx(omega, rel=1e-8))
@@ -70,7 +71,8 @@ def test_the_fit_of_the_report_flight_centres_on_the_equilibrium(glider):
     _, theta_eq = gh.equilibrium(glider)
     flight = gh.reference(glider, 30.0, -0.1, 600.0, dt=0.25)
     window = flight.t >= 600.0 - 3 * gh.phugoid_period(glider)
-    fit = gh.fit_damped_oscillation(flight.t[window], flight.theta[window], gh.eigenvalues(glider)[0])
+    fit = gh.fit_damped_oscillation(flight.t[window], flight.theta[window],
+                                    gh.eigenvalues(glider)[0])
     assert fit.centre == pytest.approx(theta_eq, abs=2e-6)
     assert fit.rate == pytest.approx(gh.eigenvalues(glider)[0].real, rel=1e-2)
 
@@ -89,9 +91,11 @@ def test_a_frozen_angle_run_stops_at_zero_speed_for_the_right_reason():
     # Equation 2.1 alone: dV/dt = -(C_D V^2 + m g sin(theta)) / m; it stops at
     # sqrt(m / (C_D g s)) atan(V0 sqrt(C_D / (m g s))), s = sin(theta).
     s = math.sin(climb)
-    exact = math.sqrt(390 / (1.15 * 9.81 * s)) * math.atan(25.8 * math.sqrt(1.15 / (390 * 9.81 * s)))
+    exact = (math.sqrt(390 / (1.15 * 9.81 * s))
+             * math.atan(25.8 * math.sqrt(1.15 / (390 * 9.81 * s))))
     for dt in (None, 0.25):
         solution = gh.frozen_equation(glider, "V", 25.8, climb, 200.0, dt)
         assert solution.status == "zero_speed"
         assert "divides by V" not in solution.message and "angle held" in solution.message
-    assert gh.frozen_equation(glider, "V", 25.8, climb, 200.0).t[-1] == pytest.approx(exact, abs=1e-6)
+    converged = gh.frozen_equation(glider, "V", 25.8, climb, 200.0)
+    assert converged.t[-1] == pytest.approx(exact, abs=1e-6)

@@ -1,0 +1,423 @@
+"""The report as a book (run by the Makefile through notebook_tools.py; pytest does not
+collect this file): every notebook executed and rendered as a chapter page
+(``templates/book.html.j2``), the index with the conclusions and the ledger, the shared
+assets (CSS, MathJax), and a check that the pages read as a book.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import html
+import json
+import platform
+import re
+import shutil
+import sys
+from collections import Counter
+from pathlib import Path
+
+import nbformat
+from nbcheck import ledger_verdicts, verdict_changes
+from nbrun import BUILD, NOTEBOOKS, ROOT, run_all
+
+import glider_helpers as gh
+
+SUMMARY = (
+    "The 2017 MathMod (TU Delft) report <em>Investigation of Gliders Trajectory</em> models a "
+    "glider as a point mass in a vertical plane (its equations 2.1&ndash;2.4), sizes Euler's "
+    "step, flies the glider, and validates the model against its equilibrium, the eigenvalues "
+    "of its Jacobian and the phugoid period. Each chapter below re-executes that study: every "
+    "number the report prints is recomputed with the report's own method and step, and against "
+    "an independent converged solution (scipy's DOP853 at rtol = 1e-12), and gets a computed "
+    "verdict."
+)
+CITATION = (
+    "Anil Kutuwo and Vu Le, <em>Mathematical Modelling: Investigation of Gliders Trajectory</em>, "
+    "project report for the MathMod MOOC (Mathematical Modelling Basics), TU Delft, 27 June 2017."
+)
+CSS = """
+.citation { font-style: italic; }
+.tally { color: #555; font-size: 0.9em; }
+body { font-family: system-ui, sans-serif; max-width: 75em; margin: 2em auto; padding: 0 1em; }
+table { border-collapse: collapse; width: 100%; font-size: 0.9em; margin-bottom: 1.5em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
+th { background: #eee; }
+td.differs-unexplained, td.report-inconsistent { background: #fde2e2; }
+td.differs-explained { background: #fff4d6; }
+td.n-a { color: #777; }
+.rule { font-style: italic; }
+.counts span { margin-right: 1.5em; font-weight: bold; }
+code { background: #f4f4f4; padding: 0 0.2em; }
+"""
+
+
+def _heading(notebook: Path) -> str:
+    for cell in nbformat.read(notebook, as_version=4).cells:
+        if cell.cell_type == "markdown" and cell.source.startswith("# "):
+            return cell.source.splitlines()[0][2:].strip()
+    return notebook.stem
+
+
+def chapter_title(notebook: Path) -> str:
+    """The chapter's name as a reader sees it: "2 · Step size" (its heading, before " — ")."""
+    return _heading(notebook).split(" — ")[0].strip()
+
+
+def chapter_summary(notebook: Path) -> str:
+    """One line on what the chapter does: its notebook's ``summary`` metadata."""
+    summary = nbformat.read(notebook, as_version=4).metadata.get("summary", "")
+    if not summary:
+        raise ValueError(f"{notebook.name} has no 'summary' in its notebook metadata")
+    return summary
+
+
+DEFAULT_ALT = "No description has been provided for this image"
+#: MathJax 2.7 from the pinned jupyter-server-mathjax package, copied beside the pages.
+MATHJAX_URL = "mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
+BOOK_CSS = "notebook.css"
+TEMPLATES = ROOT / "tests" / "templates"
+CHAPTER_LINK = re.compile(r'href="(\d\d_[A-Za-z0-9_]+)\.ipynb(#[^"]*)?"')
+
+
+def _exporter(template: str | None = None) -> object:
+    from nbconvert import HTMLExporter
+    from traitlets.config import Config
+
+    config = Config()
+    config.HTMLExporter.mathjax_url = MATHJAX_URL
+    if template:
+        config.HTMLExporter.extra_template_paths = [str(TEMPLATES)]
+        config.HTMLExporter.template_file = template
+        # The highlighting CSS goes into the shared file with the rest (write_book_assets).
+        config.CSSHTMLHeaderPreprocessor.enabled = False
+    config.TemplateExporter.exclude_input_prompt = True
+    config.TemplateExporter.exclude_output_prompt = True
+    config.TagRemovePreprocessor.enabled = True
+    config.TagRemovePreprocessor.remove_cell_tags = {"code-only"}
+    # sympy results display as LaTeX (typeset by MathJax), figures as their PNG.
+    config.NbConvertBase.display_data_priority = [
+        "text/html", "text/markdown", "text/latex", "image/png", "text/plain"]
+    return HTMLExporter(config=config)
+
+
+def render(notebook: Path, report: Path, previous: Path | None = None,
+           following: Path | None = None) -> Path:
+    """The HTML page of one executed notebook: code hidden except the parameters cell, the
+    explorers' default figures, a header and a footer linking the index and the neighbours,
+    links between chapters pointing at their pages."""
+    nb = nbformat.read(notebook, as_version=4)
+    title = chapter_title(notebook)
+    nb.metadata["title"] = title
+    nb.metadata.pop("widgets", None)  # explorers draw their default here; no widget scripts
+    for cell in nb.cells:
+        if cell.cell_type == "code" and "parameters" not in cell.metadata.get("tags", []):
+            cell.metadata["transient"] = {"remove_source": True}
+    neighbour = {name: {"href": f"{path.stem}.html", "title": chapter_title(path)}
+                 for name, path in (("previous", previous), ("next", following)) if path}
+    resources = {"book": {"css": BOOK_CSS, "title": title, **neighbour}}
+    body, _ = _exporter("book.html.j2").from_notebook_node(nb, resources=resources)
+    report.mkdir(parents=True, exist_ok=True)
+    page = report / f"{notebook.stem}.html"
+    # The reproduction tables link the conclusions as JupyterLab sees them (from notebooks/).
+    body = body.replace('href="../build/report/index.html', 'href="index.html')
+    page.write_text(CHAPTER_LINK.sub(r'href="\1.html\2"', body), encoding="utf-8")
+    return page
+
+
+def write_book_assets(report: Path) -> None:
+    """What every page shares: the CSS of nbconvert's lab page (once, not in every page), the
+    index's style, and MathJax, so that nothing is fetched from the network."""
+    import jupyter_server_mathjax
+    from bs4 import BeautifulSoup
+
+    empty = nbformat.v4.new_notebook(metadata={"language_info": {"name": "python"}})
+    page, _ = _exporter().from_notebook_node(empty)
+    soup = BeautifulSoup(page, features="html.parser")
+    css = "\n".join(style.get_text() for style in soup.head.find_all("style"))
+    report.mkdir(parents=True, exist_ok=True)
+    (report / BOOK_CSS).write_text(css + BOOK_EXTRA_CSS, encoding="utf-8")
+    source = Path(jupyter_server_mathjax.__file__).parent / "static"
+    shutil.rmtree(report / "mathjax", ignore_errors=True)
+    # Translations are left out: MathJax has English built in and loads no others unasked.
+    shutil.copytree(source, report / "mathjax", ignore=shutil.ignore_patterns("localization"))
+
+
+EXTERNAL = re.compile(r"^(?:[a-z][a-z0-9+.-]*:)?//", re.IGNORECASE)
+HEADINGS = ("h1", "h2", "h3", "h4", "h5", "h6")
+CONTENT = ("p", "li", "table", "pre", "img", "blockquote", "dl", "figure")
+
+
+def _empty_headings(soup: object) -> list[str]:
+    """Headings with nothing under them before the next heading of the same or a higher level."""
+    marks = []  # (level or 0 for content, text) in document order
+    for tag in soup.body.find_all(True):
+        if tag.name in HEADINGS:
+            marks.append((int(tag.name[1]), tag.get_text(" ", strip=True).rstrip("¶ ")))
+        elif tag.name == "img" or ((tag.name in CONTENT or "jp-OutputArea-output" in
+                                    tag.get("class", [])) and tag.get_text(strip=True)):
+            marks.append((0, ""))
+    empty = []
+    for k, (level, text) in enumerate(marks):
+        if level:
+            following = next((lv for lv, _ in marks[k + 1:] if lv == 0 or lv <= level), None)
+            if following != 0:
+                empty.append(text)
+    return empty
+
+
+def check_pages(report: Path) -> list[str]:
+    """What keeps ``report`` from reading as a book; empty when nothing does.
+
+    Every page: nothing fetched from outside (scripts, styles, images, links in the head or
+    the CSS), a title that is not a file name, no heading with nothing under it, every image
+    with alt text; every chapter a link to the index and to its neighbours; the index a
+    link to every chapter."""
+    from bs4 import BeautifulSoup
+
+    chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
+    pages = [report / "index.html"] + [report / f"{nb.stem}.html" for nb in chapters]
+    problems = [f"{page.name}: missing" for page in pages if not page.exists()]
+    for css in report.glob("*.css"):
+        if re.search(r"(?:url\(\s*['\"]?|@import\s+['\"])(?:https?:)?//", css.read_text()):
+            problems.append(f"{css.name}: loads something from the network")
+    for page in (p for p in pages if p.exists()):
+        soup = BeautifulSoup(page.read_text(encoding="utf-8"), features="html.parser")
+        name = page.name
+        for tag in soup.find_all(["script", "link", "img", "iframe", "source"]):
+            address = tag.get("src") or tag.get("href") or ""
+            if EXTERNAL.match(address):
+                problems.append(f"{name}: <{tag.name}> loads {address}")
+        title = soup.title.get_text(strip=True) if soup.title else ""
+        if not title or re.fullmatch(r"[\w-]*[_.][\w.-]*", title):  # "02_step_size", "a.ipynb"
+            problems.append(f"{name}: title {title!r} is a file name or empty")
+        problems += [f"{name}: heading {text!r} has nothing under it"
+                     for text in _empty_headings(soup)]
+        problems += [f"{name}: an image has no alt text" for img in soup.find_all("img")
+                     if not img.get("alt", "").strip() or img["alt"] == DEFAULT_ALT]
+        links = {a.get("href", "").split("#")[0] for a in soup.find_all("a")}
+        if page.name == "index.html":
+            wanted = {f"{nb.stem}.html" for nb in chapters}
+        else:
+            index = [p.name for p in pages].index(page.name)
+            wanted = {"index.html", *(pages[j].name for j in (index - 1, index + 1)
+                                      if 0 < j < len(pages))}
+        problems += [f"{name}: no link to {target}" for target in sorted(wanted - links)]
+    return problems
+
+
+BOOK_EXTRA_CSS = """
+.book-nav { font-family: system-ui, sans-serif; font-size: 0.95em; padding: 0.6em 0;
+            margin: 0 0 1em 0; border-bottom: 1px solid #ddd; }
+.book-nav-bottom { border-bottom: none; border-top: 1px solid #ddd; margin: 2em 0 0 0; }
+.book-nav a { text-decoration: none; }
+"""
+
+
+def pins() -> list[tuple[str, str]]:
+    """(package, version) as pinned in environment.txt."""
+    lines = (ROOT / "environment.txt").read_text(encoding="utf-8").splitlines()
+    return [tuple(line.split("==", 1)) for line in lines if "==" in line and
+            not line.startswith("#")]
+
+
+#: The conclusions' sections: (title, the source of the printed values it holds, meaning).
+FINDINGS = (
+    ("The report is right", "report",
+     "our computation (the converged solution, where there is one) supports the printed value"),
+    ("The report is wrong, and why", "report",
+     "the model does not give the printed value; the cause"),
+    ("An artefact of Euler at 1/64 s", "report",
+     "the report's method gives the printed value, the converged solution does not"),
+    ("The report contradicts itself", "report", "two places of the report give different values"),
+    ("Questions the report leaves open", "report", "what the report does not define or decide"),
+    ("Published data against our refinement", "published",
+     ("not findings about the report: the refined model of 5 · Refinement (a drag polar fitted "
+      "to Table 2.1's L/D = 37) against the manufacturer's and XCSoar's figures for the real "
+      "Standard Cirrus, with the relative difference and what is left to explain it")),
+)
+
+
+def finding(row: dict) -> str | None:
+    """Which of FINDINGS a ledger row belongs to: by its source first, then (report's
+    claims) by its verdicts; a row with an open question goes to the questions."""
+    method, model = row["method_verdict"], row["model_verdict"]
+    if method == model == "n/a" and not row.get("question"):
+        return None
+    if row.get("source", "report") == "published":
+        return FINDINGS[5][0]
+    if row.get("question"):
+        return FINDINGS[4][0]
+    if model == "report inconsistent":
+        return FINDINGS[3][0]
+    if model == "reproduced" or (model == "n/a" and method == "reproduced"):
+        return FINDINGS[0][0]
+    if model.startswith("differs") and method == "reproduced" and "an artefact of" in row["cause"]:
+        return FINDINGS[2][0]
+    return FINDINGS[1][0]
+
+
+def relative_difference(row: dict) -> str:
+    """How far the model's value (else ours) lies from a published value or range, in per cent."""
+    value = row["converged"] if row["converged"] is not None else row["method"]
+    if value is None or not row.get("report"):
+        return ""
+    limits = gh.agreement(row["report"])
+    if limits.centre is None and limits.low <= value <= limits.high:
+        return f"within {row['report']}"
+    reference = (limits.centre if limits.centre is not None
+                 else min(max(value, limits.low), limits.high))
+    return f"{value / reference - 1:+.1%} from {row['report']} {row['unit']}"
+
+
+#: The columns of gh.COLUMNS that hold a verdict, and which one.
+VERDICT_COLUMNS = {"report's method": "method", "model": "model"}
+
+
+def _verdict_cell(claim: gh.Claim, which: str) -> str:
+    verdict = getattr(claim, f"{which}_verdict")
+    css = verdict.replace(" — ", "-").replace(" ", "-").replace("/", "-")
+    return f'<td class="{css}">{html.escape(claim.verdict_text(which))}</td>'
+
+
+def write_index(build: Path) -> None:
+    """``build/report/index.html`` and ``build/ledger.csv`` from the ledgers under ``build``."""
+    ledgers = sorted((build / "ledger").glob("*.json"))
+    chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
+    all_rows = [(name, row) for name, rows in chapters for row in rows]
+    counts = {which: {v: sum(row[f"{which}_verdict"] == v for _, row in all_rows)
+                      for v in gh.VERDICTS} for which in ("method", "model")}
+    out = [
+        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+        "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
+        "</head><body>", "<h1>The glider-trajectory report, executable</h1>",
+        f'<p class="citation">{CITATION}</p>', f"<p>{SUMMARY}</p>", "<h2>Chapters</h2>", "<ol>",
+    ]
+    for notebook in sorted(NOTEBOOKS.glob("*.ipynb")):
+        rows = dict(chapters).get(notebook.stem, [])
+        tally = "; ".join(
+            f"{label}: " + ", ".join(f"{n} {v}" for v, n in Counter(
+                row[f"{which}_verdict"] for row in rows).most_common())
+            for which, label in (("method", "report's method"), ("model", "model")))
+        out.append(f'<li><a href="{notebook.stem}.html">{html.escape(chapter_title(notebook))}'
+                   f"</a> — {html.escape(chapter_summary(notebook))}"
+                   f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
+    out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
+                      '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
+    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by where its printed '
+               'value comes from</h2>')
+    for title, source, meaning in FINDINGS:
+        rows = [(name, row) for name, row in all_rows if finding(row) == title]
+        out += [f'<h3 data-source="{source}">{html.escape(title)} ({len(rows)})</h3>',
+                f"<p>{html.escape(meaning)}.</p>", "<ul>"]
+        for name, row in rows:
+            why = row["question"] or row["cause"] or row["note"]
+            if source == "published":
+                why = "; ".join(filter(None, (relative_difference(row), row["cause"], row["note"])))
+            out.append(f'<li data-source="{html.escape(row.get("source", "report"))}">'
+                       f'<a href="#{name}-{row["id"]}">{html.escape(row["id"])}</a> '
+                       f"({html.escape(name)}, §{html.escape(row['section'])}) "
+                       f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
+                       + "</li>")
+        out.append("</ul>")
+    out += ['<h2 id="ledger">Reproduction ledger</h2>',
+            f'<p class="rule">Precision rule: {html.escape(gh.PRECISION_RULE)}</p>']
+    for which, label in (("method", "report's method"), ("model", "model (converged)")):
+        out += [f'<p class="counts"><span>{html.escape(label)}:</span>']
+        out += [f"<span>{n} {html.escape(v)}</span>" for v, n in counts[which].items()]
+        out += [f"<span>{len(all_rows)} claims</span></p>"]
+    for name, rows in chapters:
+        title = chapter_title(NOTEBOOKS / f"{name}.ipynb")
+        out += [f'<h3><a href="{name}.html">{html.escape(title)}</a></h3>', "<table><tr>"]
+        out += [f"<th>{html.escape(heading)}</th>" for heading, _ in gh.COLUMNS] + ["</tr>"]
+        for row in rows:
+            claim = gh.Claim(**row)
+            cells = [(heading, cell(claim)) for heading, cell in gh.COLUMNS]
+            out.append(f'<tr id="{name}-{claim.id}">' + "".join(
+                _verdict_cell(claim, VERDICT_COLUMNS[heading]) if heading in VERDICT_COLUMNS
+                else f"<td>{html.escape(text)}</td>" for heading, text in cells) + "</tr>")
+        out.append("</table>")
+    packages = pins()
+    out += ["<h2>Environment</h2>",
+            (f"<p>Python {html.escape(platform.python_version())}; packages as pinned in "
+             "<code>environment.txt</code>:</p>"), "<p>"]
+    out.append(", ".join(f"{html.escape(n)}&nbsp;{html.escape(v)}" for n, v in packages))
+    out += ["</p>", "<h2>Rebuild</h2>",
+            ("<p><code>make report</code> re-executes every notebook into "
+             "<code>build/notebooks/</code> and writes this page; <code>make test</code> checks "
+             "the stored notebook outputs; <code>make sweep</code> runs the parameter sweeps.</p>"),
+            "</body></html>"]
+    report = build / "report"
+    report.mkdir(parents=True, exist_ok=True)
+    (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
+    with (build / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
+        fields = ["notebook", *(field.name for field in dataclasses.fields(gh.Claim))]
+        writer = csv.DictWriter(handle, fieldnames=fields)
+        writer.writeheader()
+        for name, row in all_rows:
+            writer.writerow({"notebook": name, **{k: row.get(k) for k in fields[1:]}})
+    for which, label in (("method", "report's method"), ("model", "model")):
+        print(f"ledger, {label}: " + ", ".join(f"{n} {v}" for v, n in counts[which].items()) +
+              f" ({len(all_rows)} claims)")
+
+
+
+REPORT_OUTPUTS = ("notebooks", "report", "ledger", "figures", "ledger.csv")
+
+
+def render_chapter(executed: Path, notebook: Path) -> None:
+    """The page of one executed chapter of ``make report``, linked to its neighbours."""
+    chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
+    k = chapters.index(notebook)
+    render(executed, executed.parent.parent / "report", chapters[k - 1] if k else None,
+           chapters[k + 1] if k + 1 < len(chapters) else None)
+
+
+def command_report(_words: list[str]) -> int:
+    """Execute every notebook, render the pages and the index, and check the verdicts.
+
+    Everything is made in ``<build>/.report-partial`` and moved into place only when
+    all of it succeeded; the previous report is removed first, so a failed or
+    interrupted run leaves nothing stale that looks finished.
+    """
+    build = BUILD
+    staging = build / ".report-partial"
+    for name in REPORT_OUTPUTS:
+        target = build / name
+        shutil.rmtree(target) if target.is_dir() else target.unlink(missing_ok=True)
+    shutil.rmtree(staging, ignore_errors=True)
+    notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
+    try:
+        failed = run_all(notebooks, staging, render_chapter)
+        if failed:
+            (build / "failed").mkdir(parents=True, exist_ok=True)
+            for notebook in failed:
+                shutil.move(staging / "notebooks" / f"{notebook.stem}.FAILED.ipynb",
+                            build / "failed" / notebook.name)
+            print(f"make report: the executed notebooks are in {build / 'failed'}; no report "
+                  "was written", file=sys.stderr)
+            return 1
+        write_index(staging)
+        write_book_assets(staging / "report")
+        problems = check_pages(staging / "report")
+        if problems:
+            print("make report: the pages do not read as a book:\n  " + "\n  ".join(problems),
+                  file=sys.stderr)
+            return 1
+        changes = verdict_changes(ledger_verdicts(staging / "ledger"))
+        if changes:
+            print("make report: verdicts differ from the reviewed tests/expected_verdicts.json "
+                  "(edit that file, with the reason in the commit message):\n  "
+                  + "\n  ".join(changes), file=sys.stderr)
+            return 1
+        for name in REPORT_OUTPUTS:
+            if (staging / name).exists():
+                shutil.move(staging / name, build / name)
+    except KeyboardInterrupt:
+        print("\nmake report: interrupted; no report was written", file=sys.stderr)
+        return 130
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    print(f"open {build / 'report' / 'index.html'}")
+    return 0
+

@@ -1,0 +1,246 @@
+"""Executing notebooks (run by the Makefile through notebook_tools.py; pytest does not collect
+this file): one notebook through papermill into a build folder, written as ``.partial`` and
+moved into place only when it finished; the stored notebooks (``make notebooks``), parameterised
+runs (``make run``) and sweeps (``make sweep``).
+
+Papermill and nbclient record what belongs to one particular run (timestamps, durations) and
+the kernel may split one print into several stream chunks; nbconvert's ClearMetadata and
+CoalesceStreams preprocessors remove both, so re-executing an unchanged notebook leaves
+``git diff`` empty.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+import shlex
+import shutil
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import nbformat
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = ROOT / "notebooks"
+KERNEL = "glider"
+EXPECTED_VERDICTS = ROOT / "tests" / "expected_verdicts.json"
+#: Where make writes: build/ beside the project, or the folder named by GLIDER_BUILD.
+BUILD = Path(os.environ.get("GLIDER_BUILD") or ROOT / "build")
+
+
+
+def normalize(path: Path) -> None:
+    """Strip run-specific metadata from one notebook and merge its streams, in place: the
+    cells keep their tags, the notebook its kernel, language and chapter summary."""
+    from nbconvert.preprocessors import ClearMetadataPreprocessor, CoalesceStreamsPreprocessor
+
+    nb = nbformat.read(path, as_version=4)
+    clear = ClearMetadataPreprocessor(
+        preserve_cell_metadata_mask={"tags"},
+        preserve_nb_metadata_mask={"kernelspec", "language_info", "summary"})
+    nb, _ = clear.preprocess(nb, {})
+    nb, _ = CoalesceStreamsPreprocessor().preprocess(nb, {})
+    for cell in nb.cells:  # the preprocessor clears code cells only; papermill marks them all
+        cell.metadata = {k: v for k, v in cell.metadata.items() if k == "tags"}
+    nbformat.write(nb, path)
+
+
+def parse_value(text: str) -> object:
+    """Read a -p value as papermill does: int, float, True/False/None, else a string."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return {"True": True, "False": False, "None": None}.get(text, text)
+
+
+def parse_parameters(words: list[str]) -> dict[str, object]:
+    """``["-p", "CD", "0.155", ...]`` -> ``{"CD": 0.155, ...}``."""
+    parameters: dict[str, object] = {}
+    k = 0
+    while k < len(words):
+        if words[k] not in ("-p", "--parameters") or k + 2 >= len(words):
+            raise SystemExit(f"parameters must be given as -p NAME VALUE; got {words[k:]}")
+        parameters[words[k + 1]] = parse_value(words[k + 2])
+        k += 3
+    return parameters
+
+
+def check_parameters(notebook: Path, parameters: dict[str, object]) -> None:
+    """Refuse names the notebook's parameters cell does not define."""
+    import papermill
+
+    known = papermill.inspect_notebook(str(notebook))
+    unknown = sorted(set(parameters) - set(known))
+    if unknown:
+        raise SystemExit(
+            f"{notebook.name}: unknown parameter(s) {', '.join(unknown)}; "
+            f"its parameters cell defines: {', '.join(known)}"
+        )
+
+
+def run_name(notebook: str, parameters: dict[str, object]) -> str:
+    """A file-safe name for a run: ``03_simulation__CD=0.155_CL=5.746``."""
+    if not parameters:
+        return notebook
+    text = "_".join(f"{k}={v}" for k, v in parameters.items())
+    return f"{notebook}__{re.sub(r'[^A-Za-z0-9=._+-]', '-', text)}"
+
+
+def execute(notebook: Path, output: Path, parameters: dict[str, object], build: Path,
+            progress: bool = True) -> None:
+    """Execute one notebook with papermill (cwd notebooks/), its files going to ``build``.
+
+    The executed notebook is written as ``<name>.partial.ipynb`` and renamed when
+    the run finishes; a failed or interrupted run leaves ``<name>.FAILED.ipynb``.
+    """
+    import papermill
+
+    output.parent.mkdir(parents=True, exist_ok=True)
+    partial = output.with_suffix(".partial.ipynb")
+    failed = output.with_suffix(".FAILED.ipynb")
+    for stale in (output, partial, failed):
+        stale.unlink(missing_ok=True)
+    os.environ["GLIDER_BUILD"] = str(build)
+    os.environ["GLIDER_BATCH"] = "1"
+    try:
+        papermill.execute_notebook(
+            str(notebook), str(partial), parameters=parameters, cwd=str(NOTEBOOKS),
+            kernel_name=KERNEL, progress_bar=progress, execution_timeout=900,
+        )
+    except BaseException:
+        if partial.exists():
+            partial.rename(failed)
+        raise
+    normalize(partial)
+    partial.rename(output)
+
+
+def command_run(_words: list[str]) -> int:
+    """``make run NB=... P="..."``: NB and P come through the environment, never a shell."""
+    name = Path(os.environ.get("NB", "")).stem
+    if not name:
+        raise SystemExit('usage: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"')
+    notebook = NOTEBOOKS / f"{name}.ipynb"
+    if not re.fullmatch(r"[A-Za-z0-9_]+", name) or not notebook.exists():
+        raise SystemExit(f"NB must name a notebook in notebooks/ "
+                         f"({', '.join(p.stem for p in sorted(NOTEBOOKS.glob('*.ipynb')))}); "
+                         f"got {os.environ.get('NB')!r}")
+    try:
+        words = shlex.split(os.environ.get("P", ""))
+    except ValueError as error:
+        raise SystemExit(f"P could not be read as parameters ({error})") from None
+    parameters = parse_parameters(words)
+    check_parameters(notebook, parameters)
+    label = run_name(name, parameters)
+    folder = BUILD / "runs" / label
+    try:
+        execute(notebook, folder / f"{label}.ipynb", parameters, folder)
+    except Exception as error:  # noqa: BLE001 -- said in one line; the failed notebook is kept
+        failed = folder / f"{label}.FAILED.ipynb"
+        print(f"make run: {name} failed ({type(error).__name__}); the executed notebook is "
+              f"{failed.relative_to(ROOT) if failed.is_relative_to(ROOT) else failed}",
+              file=sys.stderr)
+        return 1
+    print(f"wrote {(folder / f'{label}.ipynb')} and its ledger and figures")
+    return 0
+
+
+TABLE_4_1_CASES = ((0.155, 5.746), (0.04, 1.48), (0.009, 0.1), (1.15, 1.74))
+SWEEP_V0 = (10.0, 20.0, 30.0, 40.0)  # m/s, the report's initial range
+SWEEP_THETA0 = tuple(round(k * math.pi / 8, 6) for k in range(-2, 3))  # rad, -pi/4 ... pi/4
+
+
+def sweep_plan() -> list[tuple[str, dict[str, object]]]:
+    """The runs of ``make sweep``: Table 4.1's cases, and a grid of starts."""
+    plan: list[tuple[str, dict[str, object]]] = [
+        ("04_validation", {"CD": cd, "CL": cl}) for cd, cl in TABLE_4_1_CASES
+    ]
+    plan += [("03_simulation", {"V0": v, "theta0": th}) for v in SWEEP_V0 for th in SWEEP_THETA0]
+    return plan
+
+
+def command_sweep(_words: list[str]) -> int:
+    plan = sweep_plan()
+    rows = []
+    for number, (name, parameters) in enumerate(plan, 1):
+        label = run_name(name, parameters)
+        folder = BUILD / "sweep" / label
+        start = time.perf_counter()
+        error = ""
+        try:
+            execute(NOTEBOOKS / f"{name}.ipynb", folder / f"{label}.ipynb", parameters, folder,
+                    progress=False)
+            status = "ok"
+        except Exception as exc:  # noqa: BLE001 -- a failed run is listed; the sweep goes on
+            status, error = "failed", " ".join(str(exc).split())[:300]
+        print(f"[{number}/{len(plan)}] {label}: {status} ({time.perf_counter() - start:.1f} s)",
+              flush=True)
+        row: dict[str, object] = {"run": label, "notebook": name, "status": status,
+                                  "error": error,
+                                  **{f"param {k}": v for k, v in parameters.items()}}
+        ledger = folder / "ledger" / f"{name}.json"
+        if status == "ok" and ledger.exists():
+            for claim in json.loads(ledger.read_text(encoding="utf-8")):
+                row[f"{claim['id']} {claim['claim']} ({claim['unit']})"] = claim["method"]
+        rows.append(row)
+    columns: list[str] = []
+    for row in rows:
+        columns += [c for c in row if c not in columns]
+    summary = BUILD / "sweep" / "summary.csv"
+    with summary.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    failed = sum(row["status"] != "ok" for row in rows)
+    print(f"wrote {summary}: {len(rows)} runs, {failed} failed")
+    return 1 if failed else 0
+
+
+
+def run_all(notebooks: list[Path], folder: Path, then: object = None) -> list[Path]:
+    """Execute ``notebooks`` side by side (one process per core) into ``folder/notebooks``,
+    with ``folder`` as their build; ``then(executed, notebook)`` follows each run in its
+    process.  Returns the notebooks that failed (their executed copy is ``.FAILED``)."""
+    failed = []
+    with ProcessPoolExecutor(max_workers=min(len(notebooks), os.cpu_count() or 1)) as pool:
+        runs = {pool.submit(_run_one, notebook, folder, then): notebook for notebook in notebooks}
+        for run in as_completed(runs):
+            notebook = runs[run]
+            if run.exception() is None:
+                print(f"== {notebook.stem}: executed", flush=True)
+                continue
+            print(f"{notebook.stem} failed: {run.exception()}", file=sys.stderr)
+            failed.append(notebook)
+    return failed
+
+
+def _run_one(notebook: Path, folder: Path, then: object) -> None:
+    executed = folder / "notebooks" / notebook.name
+    execute(notebook, executed, {}, folder, progress=False)
+    if then is not None:
+        then(executed, notebook)
+
+
+def command_notebooks(_words: list[str]) -> int:
+    """``make notebooks``: execute every notebook from a clean kernel into build/stored/ and
+    move each over its stored copy only when all of them ran (a failure leaves them as
+    they were)."""
+    folder = BUILD / "stored"
+    shutil.rmtree(folder, ignore_errors=True)
+    notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
+    failed = run_all(notebooks, folder)
+    if failed:
+        print(f"make notebooks: {', '.join(n.stem for n in failed)} failed; the stored notebooks "
+              f"are unchanged (the executed ones are in {folder / 'notebooks'})", file=sys.stderr)
+        return 1
+    for notebook in notebooks:
+        shutil.copyfile(folder / "notebooks" / notebook.name, notebook)
+    print(f"stored {len(notebooks)} notebooks")
+    return 0
