@@ -1251,8 +1251,8 @@ PRECISION_RULE = (
     "A printed value agrees when ours is within half a unit of its last printed digit "
     "(50.83: ± 0.005), at most the 15th significant digit (all a double holds); an 'about N' "
     "within half a unit of the last significant digit of N (about 900: ± 50); a bound "
-    "('<= 0.1') or a range ('36–38.5') as stated. Both numbers are shown to the digits the "
-    "report prints.")
+    "('<= 0.1') or a range ('36–38.5') as stated. Ours is shown to the digits the report "
+    "prints, at most 12 significant (our last bits are round-off).")
 #: Shown above every reproduction table: the verdict words and the precision rule, with the
 #: link to the conclusions (the book rewrites it to its own index page).
 HOW_TO_READ = (
@@ -1260,8 +1260,9 @@ HOW_TO_READ = (
     "*ours* computes the claimed quantity the report's way (its method and step, where it has "
     "one); *converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": "
     "nothing to compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — "
-    "explained* (it does not, and a computation in this notebook reproduces the printed value: "
-    "the cause names it and ends \"gives\" that value); *differs — unexplained* (the note says "
+    "explained* (it does not, and the cause says why: a computation in this notebook that "
+    "reproduces the printed value, ending \"gives\" that value, or an artefact of the report's "
+    "method, which gives it); *differs — unexplained* (the note says "
     "what was ruled out); *report inconsistent* (the report contradicts itself, so no value can "
     "agree); *n/a* (nothing to compare: not the report's parameters, an input of ours, or "
     "nothing printed). The signed number after \"differs\" is ours minus the printed value "

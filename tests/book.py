@@ -225,7 +225,7 @@ def pins() -> list[tuple[str, str]]:
 FINDINGS = (
     ("The report is right", "report",
      "our computation (the converged solution, where there is one) supports the printed value"),
-    ("The report is wrong, and why", "report",
+    ("The report differs from the model, and why", "report",
      "the model does not give the printed value; the cause"),
     ("An artefact of Euler at 1/64 s", "report",
      "the report's method gives the printed value, the converged solution does not"),
@@ -246,10 +246,10 @@ def finding(row: dict) -> str | None:
         return None
     if row.get("source", "report") == "published":
         return FINDINGS[5][0]
-    if row.get("question"):
-        return FINDINGS[4][0]
     if model == "report inconsistent":
         return FINDINGS[3][0]
+    if row.get("question"):
+        return FINDINGS[4][0]
     if model == "reproduced" or (model == "n/a" and method == "reproduced"):
         return FINDINGS[0][0]
     if model.startswith("differs") and method == "reproduced" and "an artefact of" in row["cause"]:
@@ -319,6 +319,14 @@ def write_index(build: Path) -> None:
                        f"({html.escape(name)}, §{html.escape(row['section'])}) "
                        f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
                        + "</li>")
+        out.append("</ul>")
+    unsorted = [(name, row) for name, row in all_rows if finding(row) is None]
+    if unsorted:
+        out += ["<h3>Not findings</h3>", ("<p>Claims with no verdict to sort: inputs of ours, or "
+                                        "runs with other parameters.</p>"), "<ul>"]
+        out += [f'<li><a href="#{name}-{row["id"]}">{html.escape(row["id"])}</a> '
+                f"({html.escape(name)}) {html.escape(row['claim'])}: {html.escape(row['cause'])}"
+                "</li>" for name, row in unsorted]
         out.append("</ul>")
     out += ['<h2 id="ledger">Reproduction ledger</h2>',
             f'<p class="rule">Precision rule: {html.escape(gh.PRECISION_RULE)}</p>']

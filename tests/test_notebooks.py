@@ -296,7 +296,8 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         assert {item["data-source"] for item in items} <= {heading["data-source"]}, heading.text
         listed.update({item.a.text: heading.text.split(" (")[0] for item in items})
     assert listed == {
-        "report-right": "The report is right", "report-wrong": "The report is wrong, and why",
+        "report-right": "The report is right",
+        "report-wrong": "The report differs from the model, and why",
         "report-euler": "An artefact of Euler at 1/64 s",
         "report-contradicts": "The report contradicts itself",
         "report-open": "Questions the report leaves open",
