@@ -1,4 +1,4 @@
-# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test report`.
+# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test exercises report`.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
@@ -23,7 +23,7 @@ $(shell mkdir -p $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_RUNTIME_DIR))
 export NB P
 TOOLS := $(BIN)/python tests/notebook_tools.py
 
-.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep bench clean
+.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep exercises bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -71,6 +71,9 @@ run: $(STAMP) ## One notebook with parameters: make run NB=03_simulation P="-p C
 
 sweep: $(STAMP) ## Table 4.1's cases and a grid of starts; writes build/sweep/summary.csv
 	$(TOOLS) sweep
+
+exercises: $(STAMP) ## Every chapter with answers=True: each check says right, and names a usual slip
+	$(TOOLS) exercises
 
 bench: $(STAMP) ## Accuracy per cost against the report's own loop; writes build/bench.json
 	$(BIN)/python tests/benchmark.py

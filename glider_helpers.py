@@ -42,7 +42,8 @@ from sympy.printing.pycode import PythonCodePrinter
 __all__ = [
     "BUILD", "HOW_TO_READ", "MODEL", "PARAMETERS", "PRECISION_RULE", "RHO_SEA_LEVEL", "SOURCES",
     "VERDICTS", "Claim", "DragPolar", "Flight", "Glider", "Ledger", "Parameter", "Sailplane",
-    "agreement", "amplification_factor", "damping_ratio", "derive_model", "describe_figure",
+    "agreement", "amplification_factor", "check", "damping_ratio", "derive_model",
+    "describe_figure",
     "eigenvalues", "equilibrium", "euler_step", "explore", "fit_damped_oscillation",
     "frozen_equation", "glider_class", "halve_until", "jacobian", "lumped",
     "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
@@ -1561,6 +1562,43 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     import ipywidgets
 
     ipywidgets.interact(function, **controls)
+
+
+def check(exercise: str, answer: Any, expected: float, unit: str = "", *, rel: float = 0.01,
+          hint: str = "") -> None:
+    """Say whether a reader's ``answer`` to ``exercise`` is right: within ``rel`` (relative)
+    of ``expected`` [unit], which the notebook computes from the model, never types in.
+
+    ``None`` is "not answered yet".  A wrong answer gets a hint: for the usual slips (the
+    sign, a factor of 2, degrees for radians) which one, else ``hint``.  ``rel`` in (0, 0.2]
+    keeps every slip outside the tolerance; ``expected`` must not be 0 (nothing is relative
+    to 0).
+    """
+    expected = _real("expected", expected, unit)
+    rel = _real("rel", rel, "", above=0.0, at_most=0.2)
+    slips = {"the sign": -expected, "a factor of 2": 2 * expected, "a factor of 1/2": expected / 2}
+    if unit == "rad":
+        slips["the unit: that is degrees, the answer is in radians"] = math.degrees(expected)
+
+    def near(value: float) -> bool:
+        return abs(value - expected) <= rel * abs(expected)
+
+    if expected == 0:
+        raise ValueError(f"exercise {exercise}: expected must not be 0 (rel is relative to it)")
+    if answer is None:
+        print(f"Exercise {exercise}: not answered yet -- write your answer above, then run both "
+              "cells.")
+        return
+    value = _real("answer", answer, unit)
+    slip = next((name for name, wrong in slips.items()
+                 if abs(value - wrong) <= rel * abs(wrong)), None)
+    if near(value):
+        print(f"Exercise {exercise}: right ({f'{value:.4g} {unit}'.rstrip()}, within "
+              f"{100 * rel:g} % of the model).")
+    elif slip:
+        print(f"Exercise {exercise}: not yet -- check {slip}.")
+    else:
+        print(f"Exercise {exercise}: not yet -- {hint or 'go through the steps above again.'}")
 
 
 def printed(value: float, spec: str, below: float, unit: str = "") -> str:

@@ -14,6 +14,7 @@ import platform
 import re
 import shutil
 import sys
+import textwrap
 from collections import Counter
 from pathlib import Path
 
@@ -94,11 +95,28 @@ def _exporter(template: str | None = None) -> object:
     config.TemplateExporter.exclude_input_prompt = True
     config.TemplateExporter.exclude_output_prompt = True
     config.TagRemovePreprocessor.enabled = True
-    config.TagRemovePreprocessor.remove_cell_tags = {"code-only"}
+    # An exercise shows its question and its collapsed answer; the cell the reader fills in
+    # and the check only do something in JupyterLab.
+    config.TagRemovePreprocessor.remove_cell_tags = {"code-only", "your-answer", "check"}
     # sympy results display as LaTeX (typeset by MathJax), figures as their PNG.
     config.NbConvertBase.display_data_priority = [
         "text/html", "text/markdown", "text/latex", "image/png", "text/plain"]
     return HTMLExporter(config=config)
+
+
+#: The code cells whose source a page shows: the parameters and the loops a reader should read.
+SHOWN_CODE = {"parameters", "show-code"}
+
+
+def answer_cell(solution: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """The model answer of an exercise for a page: a collapsed ``<details>`` holding its code,
+    without the ``if answers:`` that keeps it from running in the stored notebook."""
+    lines = solution.source.split("\n")
+    start = lines.index("if answers:") + 1
+    code = textwrap.dedent("\n".join(lines[start:]))
+    return nbformat.v4.new_markdown_cell(
+        '<details class="answer"><summary>Show the answer</summary>\n\n'
+        f"```python\n{code}\n```\n\n</details>", metadata={"tags": ["solution"]})
 
 
 def render(notebook: Path, report: Path, previous: Path | None = None,
@@ -110,8 +128,11 @@ def render(notebook: Path, report: Path, previous: Path | None = None,
     title = chapter_title(notebook)
     nb.metadata["title"] = title
     nb.metadata.pop("widgets", None)  # explorers draw their default here; no widget scripts
-    for cell in nb.cells:
-        if cell.cell_type == "code" and "parameters" not in cell.metadata.get("tags", []):
+    for index, cell in enumerate(nb.cells):
+        tags = cell.metadata.get("tags", [])
+        if "solution" in tags:
+            nb.cells[index] = answer_cell(cell)
+        elif cell.cell_type == "code" and not SHOWN_CODE.intersection(tags):
             cell.metadata["transient"] = {"remove_source": True}
     neighbour = {name: {"href": f"{path.stem}.html", "title": chapter_title(path)}
                  for name, path in (("previous", previous), ("next", following)) if path}
@@ -211,6 +232,9 @@ BOOK_EXTRA_CSS = """
             margin: 0 0 1em 0; border-bottom: 1px solid #ddd; }
 .book-nav-bottom { border-bottom: none; border-top: 1px solid #ddd; margin: 2em 0 0 0; }
 .book-nav a { text-decoration: none; }
+details.answer { margin: 0.3em 0 1em 0; padding: 0.3em 0.8em; border-left: 3px solid #4a90d9;
+                 background: #f5f8fc; }
+details.answer summary { cursor: pointer; font-weight: 600; }
 """
 
 

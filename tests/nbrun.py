@@ -31,22 +31,25 @@ KERNEL = "glider"
 EXPECTED_VERDICTS = ROOT / "tests" / "expected_verdicts.json"
 #: Where make writes: build/ beside the project, or the folder named by GLIDER_BUILD.
 BUILD = Path(os.environ.get("GLIDER_BUILD") or ROOT / "build")
+#: The cell metadata a stored notebook keeps.
+CELL_METADATA = ("tags", "jupyter")
 
 
 
 def normalize(path: Path) -> None:
     """Strip run-specific metadata from one notebook and merge its streams, in place: the
-    cells keep their tags, the notebook its kernel, language and chapter summary."""
+    cells keep their tags and JupyterLab's "jupyter" entry (a model answer's collapsed
+    source), the notebook its kernel, language and chapter summary."""
     from nbconvert.preprocessors import ClearMetadataPreprocessor, CoalesceStreamsPreprocessor
 
     nb = nbformat.read(path, as_version=4)
     clear = ClearMetadataPreprocessor(
-        preserve_cell_metadata_mask={"tags"},
+        preserve_cell_metadata_mask=set(CELL_METADATA),
         preserve_nb_metadata_mask={"kernelspec", "language_info", "summary"})
     nb, _ = clear.preprocess(nb, {})
     nb, _ = CoalesceStreamsPreprocessor().preprocess(nb, {})
     for cell in nb.cells:  # the preprocessor clears code cells only; papermill marks them all
-        cell.metadata = {k: v for k, v in cell.metadata.items() if k == "tags"}
+        cell.metadata = {k: v for k, v in cell.metadata.items() if k in CELL_METADATA}
     nbformat.write(nb, path)
 
 
@@ -204,13 +207,16 @@ def command_sweep(_words: list[str]) -> int:
 
 
 
-def run_all(notebooks: list[Path], folder: Path, then: object = None) -> list[Path]:
+def run_all(notebooks: list[Path], folder: Path, then: object = None,
+            parameters: dict[str, object] | None = None) -> list[Path]:
     """Execute ``notebooks`` side by side (one process per core) into ``folder/notebooks``,
-    with ``folder`` as their build; ``then(executed, notebook)`` follows each run in its
-    process.  Returns the notebooks that failed (their executed copy is ``.FAILED``)."""
+    with ``folder`` as their build and the same ``parameters``; ``then(executed, notebook)``
+    follows each run in its process.  Returns the notebooks that failed (their executed copy
+    is ``.FAILED``)."""
     failed = []
     with ProcessPoolExecutor(max_workers=min(len(notebooks), os.cpu_count() or 1)) as pool:
-        runs = {pool.submit(_run_one, notebook, folder, then): notebook for notebook in notebooks}
+        runs = {pool.submit(_run_one, notebook, folder, then, parameters or {}): notebook
+                for notebook in notebooks}
         for run in as_completed(runs):
             notebook = runs[run]
             if run.exception() is None:
@@ -221,9 +227,9 @@ def run_all(notebooks: list[Path], folder: Path, then: object = None) -> list[Pa
     return failed
 
 
-def _run_one(notebook: Path, folder: Path, then: object) -> None:
+def _run_one(notebook: Path, folder: Path, then: object, parameters: dict[str, object]) -> None:
     executed = folder / "notebooks" / notebook.name
-    execute(notebook, executed, {}, folder, progress=False)
+    execute(notebook, executed, parameters, folder, progress=False)
     if then is not None:
         then(executed, notebook)
 

@@ -7,9 +7,11 @@ Sub-commands::
     run                      one parameterised run into build/runs/ (NB and P from the environment)
     sweep                    the parameter sweeps into build/sweep/
     report                   execute every notebook and render build/report/ and build/ledger.csv
+    exercises                every notebook with its model answers and their usual slips
 
 Each job lives in a module of its own: ``nbrun`` (executing), ``nbcheck`` (nbval, the probe,
-the reviewed verdicts) and ``book`` (the pages, the index, the page check).
+the reviewed verdicts), ``book`` (the pages, the index, the page check) and ``exercises``
+(the answered run).
 """
 
 from __future__ import annotations
@@ -17,11 +19,13 @@ from __future__ import annotations
 import sys
 
 import book
+import exercises
 import nbcheck
 import nbrun
 
 COMMANDS = {"notebooks": nbrun.command_notebooks, "nbval": nbcheck.command_nbval,
-            "run": nbrun.command_run, "sweep": nbrun.command_sweep, "report": book.command_report}
+            "run": nbrun.command_run, "sweep": nbrun.command_sweep, "report": book.command_report,
+            "exercises": exercises.command_exercises}
 
 
 def main(argv: list[str]) -> int:

@@ -1,0 +1,248 @@
+"""The chapters as a student works through them: checked exercises, "Try this" under every
+explorer, science cells without bookkeeping, the glossary linked where a term is first used."""
+
+import ast
+import math
+import re
+from pathlib import Path
+
+import book
+import exercises
+import glossary
+import nbformat
+import pytest
+from bs4 import BeautifulSoup
+
+import glider_helpers as gh
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+EXERCISE = re.compile(r"^\*\*Exercise (\d+\.\d+) — [^*]+\.\*\* \S")
+ANSWER = re.compile(r"^(my_\w+) = None  # your answer: \S")
+
+
+@pytest.fixture(params=NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def notebook(request):
+    return request.param
+
+
+def tags(cell):
+    return set(cell.metadata.get("tags", []))
+
+
+def chapter_exercises(path):
+    """(number, question, answer cell, model answer cell, check cell) of each exercise."""
+    cells = nbformat.read(path, as_version=4).cells
+    return [(EXERCISE.match(cell.source).group(1), cell, *cells[i + 1:i + 4])
+            for i, cell in enumerate(cells) if "exercise" in tags(cell)]
+
+
+# gh.check: what a reader sees for an answer.
+def checked(capsys, *args, **kwargs):
+    gh.check(*args, **kwargs)
+    return capsys.readouterr().out
+
+
+def test_a_right_answer_is_right(capsys):
+    assert "Exercise 9.1: right" in checked(capsys, "9.1", 25.85, 25.8, "m/s", rel=0.01)
+
+
+def test_no_answer_is_not_answered_yet(capsys):
+    assert "Exercise 9.1: not answered yet" in checked(capsys, "9.1", None, 25.8, "m/s")
+
+
+@pytest.mark.parametrize(("answer", "slip"), [
+    (-25.8, "the sign"), (51.6, "a factor of 2"), (12.9, "a factor of 1/2")])
+def test_the_usual_slips_are_named(capsys, answer, slip):
+    out = checked(capsys, "9.1", answer, 25.8, "m/s", rel=0.01)
+    assert "not yet" in out and slip in out
+
+
+def test_degrees_for_radians_is_named(capsys):
+    out = checked(capsys, "9.2", math.degrees(-0.027), -0.027, "rad", rel=0.01)
+    assert "not yet" in out and "degrees" in out
+
+
+def test_another_wrong_answer_gets_the_hint(capsys):
+    out = checked(capsys, "9.3", 30.0, 25.8, "m/s", rel=0.01, hint="V grows like sqrt(m).")
+    assert "not yet" in out and "V grows like sqrt(m)." in out
+
+
+def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
+    with pytest.raises(ValueError, match="expected must not be 0"):
+        gh.check("9.4", None, 0.0, "")
+    # Beyond 20 % a factor of 2 or 1/2 could come close; no exercise needs that much.
+    with pytest.raises(ValueError, match=r"rel .*0\.2"):
+        gh.check("9.4", None, 1.0, "", rel=0.5)
+
+
+def test_an_answer_that_is_not_a_number_is_refused():
+    with pytest.raises(ValueError, match="answer"):
+        gh.check("9.5", "25.8", 25.8, "m/s")
+
+
+# The exercises in the chapters.
+def test_every_chapter_has_three_to_five_checked_exercises(notebook):
+    found = chapter_exercises(notebook)
+    assert 3 <= len(found) <= 5
+    chapter = int(notebook.stem[:2])
+    assert [number for number, *_ in found] == [f"{chapter}.{k}" for k in
+                                                range(1, len(found) + 1)]
+
+
+def test_each_exercise_is_a_question_an_answer_cell_a_hidden_model_answer_and_a_check(notebook):
+    for number, question, answer, model, check in chapter_exercises(notebook):
+        assert question.cell_type == "markdown"
+        assert tags(answer) == {"your-answer"} and ANSWER.match(answer.source), number
+        variable = ANSWER.match(answer.source).group(1)
+        assert tags(model) == {"solution"}, number
+        assert model.metadata["jupyter"]["source_hidden"], number  # collapsed in JupyterLab
+        body = model.source.split("if answers:\n", 1)[1]
+        assert re.search(rf"^    {variable} = ", body, re.MULTILINE), number
+        assert tags(check) == {"check"}, number
+        call = next(node for node in ast.walk(ast.parse(check.source))
+                    if isinstance(node, ast.Call) and ast.unparse(node.func) == "gh.check")
+        exercise, given, expected = call.args[:3]
+        assert ast.literal_eval(exercise) == number
+        assert ast.unparse(given) == variable
+        # The expected value is computed, never typed in.
+        assert not isinstance(expected, ast.Constant), number
+
+
+def test_stored_outputs_show_every_exercise_unanswered(notebook):
+    for number, _, answer, model, check in chapter_exercises(notebook):
+        assert not answer.outputs and not model.outputs, number
+        text = "".join(o.get("text", "") for o in check.outputs)
+        assert text == (f"Exercise {number}: not answered yet -- write your answer above, then "
+                        "run both cells.\n")
+
+
+def test_answers_is_a_parameter_off_by_default(notebook):
+    cells = nbformat.read(notebook, as_version=4).cells
+    parameters = next(c for c in cells if "parameters" in tags(c))
+    assert re.search(r"^answers = False  # .*\(True/False\)$", parameters.source, re.MULTILINE)
+
+
+def test_the_book_shows_each_exercise_with_its_answer_collapsed(tmp_path):
+    path = NOTEBOOKS[4]
+    page = book.render(path, tmp_path).read_text(encoding="utf-8")
+    answers = [d.get_text() for d in BeautifulSoup(page, "html.parser").find_all("details")]
+    count = len(chapter_exercises(path))
+    assert page.count('<details class="answer"><summary>Show the answer</summary>') == count
+    assert page.count("Exercise 5.") >= count
+    assert "not answered yet" not in page and "if answers:" not in page
+    assert any("my_best_glide_speed_450_kg = glide_figures(cirrus)[0]" in a for a in answers)
+
+
+# "Try this" under every explorer; its claims are tested in test_try_this.py.
+def test_a_try_this_block_follows_every_explorer(notebook):
+    cells = nbformat.read(notebook, as_version=4).cells
+    explorers = [i for i, c in enumerate(cells) if "explore" in tags(c)]
+    assert explorers
+    for i in explorers:
+        block = cells[i + 1]
+        assert tags(block) == {"try-this"}
+        prompts = re.findall(r"^- ", block.source, re.MULTILINE)
+        assert block.source.startswith("**Try this**") and 2 <= len(prompts) <= 3
+
+
+def test_every_try_this_prompt_has_a_test():
+    tested = (ROOT / "tests" / "test_try_this.py").read_text(encoding="utf-8")
+    for path in NOTEBOOKS:
+        cells = nbformat.read(path, as_version=4).cells
+        prompts = sum(len(re.findall(r"^- ", c.source, re.MULTILINE)) for c in cells
+                      if "try-this" in tags(c))
+        assert len(re.findall(rf"^def test_{path.stem[:2]}_", tested, re.MULTILINE)) >= prompts
+
+
+# Bookkeeping stays out of the science.
+def test_no_globals_in_a_notebook(notebook):
+    for cell in nbformat.read(notebook, as_version=4).cells:
+        assert "globals()" not in cell.source
+
+
+def test_the_reproduction_table_is_built_in_the_final_cells(notebook):
+    cells = nbformat.read(notebook, as_version=4).cells
+    code = [i for i, c in enumerate(cells) if c.cell_type == "code"]
+    ledger = [i for i in code if "ledger" in cells[i].source]
+    table = next(i for i, c in enumerate(cells) if c.source.startswith("## Reproduction table"))
+    assert ledger and min(ledger) > table
+    explorers = [i for i, c in enumerate(cells) if "explore" in tags(c)]
+    assert min(ledger) > max(explorers)
+
+
+# The glossary.
+GLOSSARY_TERMS = ("explicit (forward) euler", "rk4", "global and local error", "stability region",
+                  "equilibrium", "jacobian", "eigenvalue", "stable spiral", "damping ratio",
+                  "phase plane", "lift-to-drag ratio l/d, glide ratio", "sink rate, speed polar",
+                  "drag polar", "best glide", "minimum sink", "stall", "angle of attack",
+                  "vertical exaggeration")
+
+
+def test_the_glossary_defines_the_terms_a_student_meets():
+    cells = nbformat.read(NOTEBOOKS[0], as_version=4).cells
+    entry = re.compile(r"^- \*\*([^*]+)\*\* — ", re.MULTILINE)
+    text = next(c.source for c in cells if c.source.startswith(glossary.GLOSSARY_HEADING))
+    names = [name.lower() for name in entry.findall(text)]
+    assert names == sorted(names)  # alphabetical, to look a term up
+    for term in GLOSSARY_TERMS:
+        assert any(term in name for name in names), term
+    for term in glossary.TERMS:  # every term the chapters link has its entry
+        assert any(term.lower().split(",")[0] in name for name in names), term
+
+
+def test_every_chapter_links_a_term_where_it_first_uses_it(notebook):
+    nb = nbformat.read(notebook, as_version=4)
+    _, sources, link = glossary.chapter_sources(nb, notebook.stem)
+    unlinked = [term for term, use in glossary.first_uses(sources, link).items() if not use[3]]
+    assert not unlinked
+
+
+def test_the_first_use_finder_sees_past_headings_code_maths_and_other_links():
+    sources = ["# Euler's method", "`Euler` and $Euler$ and [Euler](02_step_size.ipynb)",
+               "then Euler, then [Euler](01_data.ipynb#Glossary)"]
+    assert glossary.first_uses(sources)["explicit (forward) Euler"] == (2, 5, 10, False)
+    sources[2] = "then [Euler](01_data.ipynb#Glossary), then Euler"
+    assert glossary.first_uses(sources)["explicit (forward) Euler"] == (2, 6, 11, True)
+
+
+def test_make_exercises_checks_each_answer_with_its_usual_slips():
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        'glider = gh.Glider(m=m, g=g)\ngh.check("9.1", my_angle, gh.equilibrium(glider)[1], '
+        '"rad", rel=0.01)', metadata={"tags": ["check"]})])
+    copies = [c.source for c in exercises.with_slips(nb).cells[1:]]
+    assert [c.split("\n")[0] for c in copies] == [
+        "# slip: the sign", "# slip: a factor of 2", "# slip: a factor of 1/2", "# slip: the unit"]
+    assert 'gh.check("9.1", math.degrees(my_angle), gh.equilibrium(glider)[1]' in copies[3]
+    assert all(c.count("glider = gh.Glider(m=m, g=g)") == 1 for c in copies)
+
+
+def test_make_exercises_reports_a_wrong_model_answer_and_an_unnamed_slip(tmp_path, capsys):
+    def cell(tag, source, printed):
+        return nbformat.v4.new_code_cell(source, metadata={"tags": [tag]}, outputs=[
+            nbformat.v4.new_output("stream", name="stdout", text=printed)])
+
+    check = 'gh.check("9.1", my_speed, 25.8, "m/s")'
+    nb = nbformat.v4.new_notebook(cells=[
+        cell("check", check, "Exercise 9.1: not yet -- check a factor of 2.\n"),
+        cell("slip", f"# slip: the sign\n{check}", "Exercise 9.1: right (25.8 m/s).\n")])
+    nbformat.write(nb, tmp_path / "09_fake.ipynb")
+    problems = exercises.verify(tmp_path / "09_fake.ipynb")
+    assert problems == ["09_fake exercise 9.1: Exercise 9.1: not yet -- check a factor of 2.",
+                        ("09_fake exercise 9.1: the slip 'the sign' gives "
+                         "'Exercise 9.1: right (25.8 m/s).'")]
+
+
+def test_the_euler_loop_in_02_is_plain_and_reproduces_the_first_peak_of_section_4_5(tmp_path):
+    cells = nbformat.read(NOTEBOOKS[1], as_version=4).cells
+    loop = next(c for c in cells if "show-code" in tags(c))
+    assert "gh." not in loop.source and "for _ in range(" in loop.source
+    assert 10 <= len(loop.source.splitlines()) <= 15
+    printed = "".join(o.get("text", "") for o in loop.outputs)
+    assert printed == "first speed peak: 82.9064880 m/s at t = 11.546875 s\n"  # §4.5's values
+    follow = cells[cells.index(loop) + 2]
+    assert "gh.simulate" in follow.source
+    assert "".join(o.get("text", "") for o in follow.outputs).endswith(": < 1e-09\n")
+    page = book.render(NOTEBOOKS[1], tmp_path).read_text(encoding="utf-8")
+    code = BeautifulSoup(page, "html.parser").get_text()
+    assert "for _ in range(round(t_peaks / dt_report)):" in code  # the book shows the loop
