@@ -1589,7 +1589,12 @@ def check(exercise: str, answer: Any, expected: float, unit: str = "", *, rel: f
         print(f"Exercise {exercise}: not answered yet -- write your answer above, then run both "
               "cells.")
         return
-    value = _real("answer", answer, unit)
+    try:
+        value = _real("answer", answer, unit)
+    except ValueError:  # a reader's slip, answered like any other
+        print(f"Exercise {exercise}: not yet -- the answer must be a finite number, without "
+              f"quotes; got {_describe(answer)}.")
+        return
     slip = next((name for name, wrong in slips.items()
                  if abs(value - wrong) <= rel * abs(wrong)), None)
     if near(value):

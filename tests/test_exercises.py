@@ -76,9 +76,10 @@ def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
         gh.check("9.4", None, 1.0, "", rel=0.5)
 
 
-def test_an_answer_that_is_not_a_number_is_refused():
-    with pytest.raises(ValueError, match="answer"):
-        gh.check("9.5", "25.8", 25.8, "m/s")
+@pytest.mark.parametrize("answer", ["25.8", float("nan"), [25.8]])
+def test_an_answer_that_is_not_a_number_is_not_yet(capsys, answer):
+    out = checked(capsys, "9.5", answer, 25.8, "m/s")
+    assert "Exercise 9.5: not yet -- the answer must be a finite number, without quotes" in out
 
 
 # The exercises in the chapters.

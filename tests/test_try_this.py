@@ -55,10 +55,16 @@ def settled_angle(CL, V):
 def test_02_faster_the_angle_settles_higher():
     assert settled_angle(1.74, 25.8) == pytest.approx(-1.26, abs=0.005)
     assert settled_angle(1.74, 40.0) == pytest.approx(-0.76, abs=0.005)
+    at_20_s = gh.frozen_equation(gh.Glider(m=M, g=G, CL=1.74), "theta", -0.02702, 40.0, 20.0,
+                                 2.0**-5)
+    assert at_20_s.values[-1] == pytest.approx(-0.71, abs=0.005)  # the figure's right edge
 
 
-def test_02_little_lift_turns_the_path_nearly_vertical():
+def test_02_little_lift_turns_the_path_nearly_vertical_and_is_the_worst_case():
     assert settled_angle(0.5, 25.8) == pytest.approx(-1.5, abs=0.02)
+    worst = np.abs(angle_difference(2.0**-5, CL=0.5)).max()
+    assert worst == pytest.approx(0.00099, abs=0.000005)
+    assert worst > np.abs(angle_difference(2.0**-5, CL=1.74)).max()  # the report's "largest"
 
 
 # 03: explore_flight flies gh.Glider(CD, CL) from (V_start, theta_start).
@@ -89,6 +95,8 @@ def test_03_little_drag_damps_slowly_and_glides_flatter():
 # 04: explore_phase draws the converged and Euler (1/64 s) phase curves.
 def test_04_small_drag_a_quarter_of_the_damping():
     slippery = gh.Glider(m=M, g=G, CD=0.01, CL=1.48)
+    left_after_600_s = math.exp(gh.eigenvalues(slippery)[0].real * 600.0)
+    assert left_after_600_s == pytest.approx(1 / 3, abs=0.03)
     assert gh.damping_ratio(slippery) / gh.damping_ratio(REPORT_GLIDER) == pytest.approx(
         0.25, abs=0.01)
     assert gh.damping_ratio(slippery) == pytest.approx(3 * math.sqrt(2) * 0.01 / (4 * 1.48),
@@ -122,6 +130,8 @@ def cirrus(polar, mass=M):
 
 
 def test_05_a_lighter_glider_flies_the_same_polar_slower(polar):
+    trim = cirrus(polar, 250.0).trim_for_speed(78.0 / 3.6)
+    assert round(float(polar.lift_to_drag(trim)), 1) == 37.0  # what the title shows at 78 km/h
     heavy = cirrus(polar).speed_polar([polar.CL_best_glide])
     light = cirrus(polar, 250.0).speed_polar([polar.CL_best_glide])
     assert light.V[0] / heavy.V[0] == pytest.approx(math.sqrt(250 / 390), rel=1e-9)
