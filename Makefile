@@ -1,4 +1,4 @@
-# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test exercises report`.
+# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test exercises stranger report`.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
@@ -23,7 +23,7 @@ $(shell mkdir -p $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_RUNTIME_DIR))
 export NB P
 TOOLS := $(BIN)/python tests/notebook_tools.py
 
-.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep exercises bench clean
+.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep exercises stranger bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -74,6 +74,9 @@ sweep: $(STAMP) ## Table 4.1's cases and a grid of starts; writes build/sweep/su
 
 exercises: $(STAMP) ## Every chapter with answers=True: each check says right, and names a usual slip
 	$(TOOLS) exercises
+
+stranger: $(STAMP) ## The stranger's probe of the input contract, every case (make test runs a fifth)
+	$(BIN)/python tests/stranger.py
 
 bench: $(STAMP) ## Accuracy per cost against the report's own loop; writes build/bench.json
 	$(BIN)/python tests/benchmark.py

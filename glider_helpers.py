@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import array
 import dataclasses
+import functools
+import inspect
 import json
 import math
 import numbers
@@ -125,10 +127,21 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
                  table: tuple[Parameter, ...] = PARAMETERS) -> SymbolicModel:
     """The model of ``rates`` (a function of V, theta and the ``table``'s symbols by name,
     returning the four rates) with its steady glide and Jacobian, derived by sympy."""
+    # Checked here without the checks of section 11: MODEL is derived at import, before them.
+    if not callable(rates):
+        raise ValueError(f"rates must be a function of V, theta and the parameters; got {rates!r}")
+    if not (isinstance(table, tuple) and table and all(isinstance(p, Parameter) for p in table)):
+        raise ValueError(f"table must be a non-empty tuple of gh.Parameter; got {table!r}")
     V = sp.Symbol("V", positive=True)
     theta, x, y = sp.symbols("theta x y", real=True)
     parameters = {p.symbol: sp.Symbol(p.symbol, positive=True) for p in table}
-    rhs = sp.ImmutableMatrix(rates(V, theta, **parameters))
+    try:
+        rhs = sp.ImmutableMatrix(rates(V, theta, **parameters))
+    except TypeError as error:
+        raise ValueError(f"rates must take V, theta and the table's symbols "
+                         f"{sorted(parameters)} by name: {error}") from None
+    if rhs.shape != (4, 1):
+        raise ValueError(f"rates must return the four rates (V, theta, x, y); got {rhs.shape[0]}")
     defaults = {parameters[p.symbol]: p.default for p in table}
     V_eq, theta_eq = _steady_glide(rhs, V, theta, defaults)
     jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
@@ -174,13 +187,16 @@ class _SquarePrinter(PythonCodePrinter):
 def _compiled(model: SymbolicModel, what: str, module: str = "math") -> Callable[..., Any]:
     """``model`` lambdified once: ``"rhs"`` as ``f(V, theta, x, y, <parameters>)``,
     ``"rhs V"``/``"rhs theta"`` (only that variable moves), ``"equilibrium"``
-    (``f(<parameters>)``) or ``"jacobian"`` (``f(V, theta, <parameters>)``), for ``module``
+    (``f(<parameters>)``), ``"jacobian"`` (``f(V, theta, <parameters>)``) or ``"jacobian at the
+    steady glide"`` (``f(<parameters>)``), for ``module``
     "math" (floats) or "numpy" (arrays)."""
     state, parameters = model.state, model.parameters
     if what == "equilibrium":
         return sp.lambdify(parameters, (model.V_eq, model.theta_eq), module)
     if what == "jacobian":
         return sp.lambdify((*state[:2], *parameters), model.jacobian.tolist(), module)
+    if what == "jacobian at the steady glide":
+        return sp.lambdify(parameters, model.jacobian_eq.tolist(), module)
     rows = list(model.rhs)
     if what != "rhs":
         moving = 0 if what == "rhs V" else 1
@@ -229,6 +245,10 @@ class _GliderBehaviour:
 def glider_class(model: SymbolicModel, name: str = "Glider") -> type:
     """A frozen dataclass with one field per parameter of ``model.table`` (its default, its
     range checked on creation), the parameters bound for the model's functions."""
+    if not isinstance(model, SymbolicModel):  # plain checks: Glider is built at import
+        raise ValueError(f"model must be a model from gh.derive_model; got {model!r}")
+    if not (isinstance(name, str) and name.isidentifier()):
+        raise ValueError(f"name must be a Python name, such as 'Glider'; got {name!r}")
     fields = [(p.field, float, dataclasses.field(default=p.default)) for p in model.table]
     cls = dataclasses.make_dataclass(name, fields, bases=(_GliderBehaviour,), frozen=True,
                                      namespace={"model": model, "__module__": __name__})
@@ -247,6 +267,9 @@ def slope(glider: Any, module: str = "math", moving: str | None = None) -> Calla
     for floats (``module="math"``) or arrays ("numpy"); ``moving`` ("V" or "theta") holds the
     other variables still (the report's §3.1)."""
     glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
+    _kind("module", module, ("math", "numpy"))
+    if moving is not None:
+        _kind("moving", moving, ("V", "theta"))
     function = _compiled(glider.model, "rhs" if moving is None else f"rhs {moving}", module)
     return _bind(function, glider.arguments)
 
@@ -383,9 +406,13 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
         return _simulate_batch(glider, start, t_end, dt, method, sample_every)
     # Measured with tracemalloc: a kept state costs ~59 bytes at the peak (four doubles, the
     # buffer growing, the arrays).
-    t_end, dt, n, every = _plan(t_end, dt, 1, 64, 0, sample_every)
+    t_end, dt, n, every = _plan(t_end, dt, 1, 64, 0, sample_every, method)
     f = slope(glider) if method == "euler" else _guarded(slope(glider))
-    steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every)
+    bar = _progress(method, n, 1)
+    if bar is None:
+        steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every)
+    else:
+        steps, rows, stop = _fly_in_parts(STEPS[method], f, start, dt, n, every, bar)
     return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop)
 
 
@@ -396,13 +423,13 @@ def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float 
 
     The independent solution every reproduced number is compared against; status
     ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments as
-    :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-14, 1e-2]; ``dt`` [s] samples it
+    :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
     at ``t = k*dt`` as simulate would, instead of at the solver's steps.
     """
     glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
     start = (_real("V0", V0, "m/s", above=0.0), _real("theta0", theta0, "rad"),
              _real("x0", x0, "m"), _real("y0", y0, "m"))
-    rtol, atol = (_real(name, v, "", at_least=1e-14, at_most=1e-2)
+    rtol, atol = (_real(name, v, "", at_least=1e-13, at_most=1e-2)
                   for name, v in (("rtol", rtol), ("atol", atol)))
     t_end = _real("t_end", t_end, "s", above=0.0)
     t_eval = None
@@ -432,14 +459,19 @@ def equilibrium(glider: Any) -> tuple[float, float]:
 
 def jacobian(glider: Any, V: float | None = None, theta: float | None = None) -> np.ndarray:
     """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
-    (the steady glide when omitted): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
+    (the steady glide when omitted: sympy's Jacobian there, exact at every accepted glider):
+    ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
     """
     V_eq, theta_eq = equilibrium(glider)
+    at_glide = V is None and theta is None
     V = V_eq if V is None else _real("V", V, "m/s", above=0.0)
     theta = theta_eq if theta is None else _real("theta", theta, "rad")
     try:
-        matrix = np.asarray(_compiled(glider.model, "jacobian")(V, theta, **glider.arguments),
-                            dtype=float)
+        if at_glide:
+            rows = _compiled(glider.model, "jacobian at the steady glide")(**glider.arguments)
+        else:
+            rows = _compiled(glider.model, "jacobian")(V, theta, **glider.arguments)
+        matrix = np.asarray(rows, dtype=float)
     except (OverflowError, ZeroDivisionError):
         matrix = np.full((2, 2), np.inf)
     if not np.isfinite(matrix).all():
@@ -465,6 +497,13 @@ EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
 MAX_MEMORY_BYTES = 1 << 30
 #: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
 MAX_FLIGHT_STEPS = 200_000_000
+#: Seconds per step and per flight-step of simulate, (single flight, batch), measured on the
+#: README's 2-core machine: the estimate behind the progress bars and the work cap's message.
+_COST = {"euler": ((5e-7, 0.0), (1.5e-5, 1.5e-8)), "rk4": ((2.2e-6, 0.0), (6e-5, 8e-8))}
+#: A simulate call estimated to take longer [s] shows a progress bar (never in unattended
+#: runs, GLIDER_BATCH, whose stored outputs must not change).
+PROGRESS_AFTER = 5.0
+_PART_STEPS = 500_000  # steps between two moves of a single flight's bar (about 0.25 s)
 #: Largest number of right-hand-side evaluations of one converged solution.
 MAX_REFERENCE_EVALUATIONS = 5_000_000
 
@@ -512,9 +551,10 @@ class _Watch:
 
 
 def _fly_batch(step: Callable[..., tuple], watch: _Watch, state: tuple, dt: float, n: int,
-               every: int) -> tuple[np.ndarray, np.ndarray, _Stop]:
+               every: int, bar: Any = None) -> tuple[np.ndarray, np.ndarray, _Stop]:
     """The loop of :func:`_fly` for a batch: every member as it would fly alone.  The kept
-    states are written into one preallocated (kept, 4, flights) array."""
+    states are written into one preallocated (kept, 4, flights) array; ``bar`` (a progress
+    bar, or None) moves every 1024 steps."""
     width = state[0].size
     steps = np.arange(0, n + 1, every)
     if steps[-1] != n:
@@ -523,13 +563,19 @@ def _fly_batch(step: Callable[..., tuple], watch: _Watch, state: tuple, dt: floa
     kept[0] = state
     stop = _Stop(np.full(width, n), np.zeros(width, dtype=np.int8), np.zeros(width))
     row = 1
-    with np.errstate(all="ignore"):
-        for i in range(1, n + 1):
-            state = watch.settle(i, state, step(watch, state, dt), stop)
-            if i % every == 0 or i == n:
-                block = kept[row]
-                block[0], block[1], block[2], block[3] = state  # faster than np.stack(out=)
-                row += 1
+    try:
+        with np.errstate(all="ignore"):
+            for i in range(1, n + 1):
+                state = watch.settle(i, state, step(watch, state, dt), stop)
+                if i % every == 0 or i == n:
+                    block = kept[row]
+                    block[0], block[1], block[2], block[3] = state  # faster than np.stack(out=)
+                    row += 1
+                if bar is not None and i % 1024 == 0:
+                    bar.update(1024)
+    finally:
+        if bar is not None:
+            bar.close()
     return steps, kept, stop
 
 
@@ -540,32 +586,74 @@ def _simulate_batch(glider: Any, start: tuple, t_end: float, dt: float, method: 
     width = start[0].size
     # Measured with tracemalloc: a kept state costs 32 bytes per flight (preallocated) and one
     # for the mask; an RK4 step works with ~400 bytes per flight.
-    t_end, dt, n, every = _plan(t_end, dt, width, 33 * width, 400 * width, sample_every)
+    t_end, dt, n, every = _plan(t_end, dt, width, 33 * width, 400 * width, sample_every, method)
     watch = _Watch(slope(glider, "numpy"), width, stages=method == "rk4")
-    steps, kept, stop = _fly_batch(STEPS[method], watch, start, dt, n, every)
+    steps, kept, stop = _fly_batch(STEPS[method], watch, start, dt, n, every,
+                                   _progress(method, n, width))
     mask = steps[:, None] > stop.steps[None, :] if stop.code.any() else np.ma.nomask
     states = [np.ma.MaskedArray(kept[:, k], mask=mask) for k in range(4)]
     return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, states, stop,
                    evaluations=n * EVALUATIONS_PER_STEP[method])
 
 
+def _estimate(method: str, steps: float, width: int) -> float:
+    """Seconds [s] that ``steps`` steps of ``width`` flights take, at the measured rates."""
+    per_step, per_flight = _COST[method][width > 1]
+    return steps * (per_step + per_flight * width)
+
+
+def _progress(method: str, steps: int, width: int) -> Any:
+    """A progress bar (tqdm.auto: a widget in a notebook, a line on a terminal) over
+    ``steps`` steps when they are estimated to take more than PROGRESS_AFTER; else None."""
+    if _estimate(method, steps, width) < PROGRESS_AFTER or os.environ.get(BATCH_ENV, "") not in (
+            "", "0"):
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=steps, unit="step", unit_scale=True, leave=False,
+                desc=f"{METHOD_NAMES[method]}, {width} flight{'s' if width > 1 else ''}")
+
+
+def _fly_in_parts(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: float,
+                  n: int, every: int, bar: Any) -> tuple[np.ndarray, np.ndarray, _Stop]:
+    """:func:`_fly` in parts of whole samples, the bar moving after each: the same states."""
+    part = every * max(1, _PART_STEPS // every)
+    steps, rows, done = [np.zeros(1, dtype=int)], [np.array([state])], 0
+    try:
+        while True:
+            count = min(part, n - done)
+            part_steps, part_rows, stop = _fly(step, f, state, dt, count, every)
+            steps.append(part_steps[1:] + done)
+            rows.append(part_rows[1:])
+            bar.update(stop.steps)
+            if stop.code or done + count == n:
+                return (np.concatenate(steps), np.concatenate(rows),
+                        _Stop(done + stop.steps, stop.code, stop.V))
+            done += count
+            state = tuple(float(v) for v in part_rows[-1])
+    finally:
+        bar.close()
+
+
 def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, working: int = 0,
-          sample_every: Any = 1) -> tuple[float, float, int, int]:
+          sample_every: Any = 1, method: str = "euler") -> tuple[float, float, int, int]:
     """Check t_end, dt and sample_every; refuse work or memory (bytes per kept step, working
     bytes) over the limits.  Returns ``(t_end, dt, n = round(t_end / dt), every)``."""
     t_end = _real("t_end", t_end, "s", above=0.0, at_most=1e9)
     dt = _real("dt", dt, "s", above=0.0)
     if dt > t_end:
         raise ValueError(f"dt must be in (0, t_end] = (0, {t_end:g}] s; got {dt:g}")
-    work = t_end / dt * width
-    if not work <= MAX_FLIGHT_STEPS:
+    if not t_end / MAX_FLIGHT_STEPS * width <= dt:  # t_end / dt * width steps, without overflow
+        steps = t_end / dt * width
+        amount = f"{steps:.3g}" if math.isfinite(steps) else "more than 1e308"
         raise ValueError(
-            f"t_end/dt = {t_end / dt:.3g} steps for {width} flight(s) is {work:.3g} flight-steps, "
-            f"beyond the limit of {MAX_FLIGHT_STEPS:.3g} (minutes of work): use a larger dt, a "
-            "shorter t_end or fewer flights")
+            f"dt = {dt:g} s is too small for t_end = {t_end:g} s and {width} flight(s): "
+            f"{amount} flight-steps, beyond the limit of {MAX_FLIGHT_STEPS:.3g}, which alone "
+            f"would take about {_estimate(method, MAX_FLIGHT_STEPS / width, width) / 60:.0f} "
+            "minutes: use a larger dt, a shorter t_end or fewer flights")
     n = round(t_end / dt)
     every = max(n, 1) if sample_every is None else int(_real(
-        "sample_every", sample_every, "steps", at_least=1, whole=True))
+        "sample_every", sample_every, "steps", at_least=1, at_most=MAX_FLIGHT_STEPS, whole=True))
     needed = (n // every + 2) * sample_bytes + working
     if needed > MAX_MEMORY_BYTES:
         raise ValueError(
@@ -594,8 +682,9 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
 
 
 def _solve(f: Callable[..., Any], start: list[float], t_final: float, t_eval: np.ndarray | None,
-           rtol: float, atol: float) -> Any:
-    """solve_ivp with DOP853, dense output and a terminal event where V reaches zero."""
+           rtol: float, atol: float, caller: str = "reference") -> Any:
+    """solve_ivp with DOP853, dense output and a terminal event where V reaches zero;
+    ``caller`` names the function whose arguments the work limit's advice may name."""
     from scipy.integrate import solve_ivp  # here: importing scipy.integrate costs ~0.3 s
     evaluations = [0]
 
@@ -604,8 +693,8 @@ def _solve(f: Callable[..., Any], start: list[float], t_final: float, t_eval: np
         if evaluations[0] > MAX_REFERENCE_EVALUATIONS:
             raise ValueError(
                 f"t_end = {t_final:g} s needs more than {MAX_REFERENCE_EVALUATIONS:.3g} "
-                "right-hand-side evaluations at these tolerances: use a shorter t_end or looser "
-                "rtol/atol")
+                "right-hand-side evaluations at these tolerances: use a shorter t_end"
+                + (" or looser rtol/atol" if caller == "reference" else ""))
         V, theta, x, y = (float(c) for c in u)
         _inside(V, theta, solver=True)
         return f(V, theta, x, y)
@@ -686,6 +775,9 @@ class Flight:
                              f"{np.shape(self.t)} and {sorted(shapes)}")
         for name in () if _checked else ("t", "V", "theta", "x", "y"):
             _reals(name, np.ma.getdata(getattr(self, name)))
+        if not _checked and (np.any(np.diff(self.t) <= 0) or np.any(np.ma.getdata(self.V) < 0)):
+            raise ValueError("t must increase from sample to sample and V be >= 0 m/s; got t = "
+                             f"{_describe(self.t)}, V = {_describe(self.V)}")
         if not set(np.atleast_1d(self.status)) <= set(STATUSES):
             raise ValueError(f"status must be one of {STATUSES}; got {_describe(self.status)}")
 
@@ -777,9 +869,11 @@ def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t
     row, f = (0 if variable == "V" else 1), slope(glider, moving=variable)
     if dt is None:
         t_end = _real("t_end", t_end, "s", above=0.0, at_most=1e7)
+        seconds = np.arange(math.floor(t_end) + 1.0)
+        if seconds[-1] < t_end:  # "reached t_end" means a sample at t_end
+            seconds = np.append(seconds, t_end)
         try:
-            sol = _solve(f, [V, theta, 0.0, 0.0], t_end, np.arange(math.floor(t_end) + 1.0),
-                         1e-12, 1e-12)
+            sol = _solve(f, [V, theta, 0.0, 0.0], t_end, seconds, 1e-12, 1e-12, "frozen_equation")
         except _LeftModel as left:
             return FrozenSolution(np.zeros(1), np.array([(V, theta)[row]]), STATUSES[left.code],
                                   "the solver asked for a state outside the model; the arrays "
@@ -788,6 +882,12 @@ def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t
             t_zero = float(sol.t_events[0][0])
             return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "zero_speed",
                                   f"speed reaches zero at t = {t_zero:.6g} s. {_FROZEN_STOP}")
+        if sol.status != 0:  # the solver gave up (a step too small for the state's rates)
+            t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y).reshape(4, -1)
+            if t.size == 0:
+                t, states = np.zeros(1), np.array([[V], [theta], [0.0], [0.0]])
+            return FrozenSolution(t, states[row], "diverged", f"the solver stopped after "
+                                  f"t = {t[-1]:.6g} s: {sol.message}")
         return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
     t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
     steps, rows, stop = _fly(euler_step, f, (V, theta, 0.0, 0.0), dt, n, 1)
@@ -806,12 +906,19 @@ def rhs(glider: Any, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
     glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
     V = _reals("V", V, "m/s", positive=True)
     theta = _reals("theta", theta, "rad")
+    try:
+        shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
+    except ValueError:
+        raise ValueError(f"V and theta must be numbers or arrays of one shape; got shapes "
+                         f"{np.shape(V)} and {np.shape(theta)}") from None
     with np.errstate(all="ignore"):
         slopes = slope(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, 0.0)
-    shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
     slopes = tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
     if not all(np.isfinite(s).all() for s in slopes):
-        raise ValueError("V is too large for this glider: the slopes overflow (V**2 > 1.8e308)")
+        overflowing = ~np.atleast_1d(np.isfinite(sum(np.abs(s) for s in slopes)))
+        bad = float(np.atleast_1d(np.broadcast_to(V, shape))[overflowing][0])
+        raise ValueError(f"V = {bad:g} m/s is too {'small' if bad < 1 else 'large'} for this "
+                         "glider: its slopes overflow (dtheta/dt holds g/V, dV/dt C_D V**2/m)")
     return slopes
 
 
@@ -841,7 +948,14 @@ def amplification_factor(method: str, z: Any) -> Any:
     dt * lambda)) <= 1``: a small disturbance then does not grow from step to step.
     """
     step = STEPS[_kind("method", method, METHODS)]
-    z = np.asarray(z, dtype=complex)[()]
+    try:
+        values = None if isinstance(z, str) else np.asarray(z, dtype=complex)
+    except (TypeError, ValueError):
+        values = None
+    if values is None or values.size == 0 or not (np.abs(values) <= 1e60).all():
+        raise ValueError(f"z must be a finite complex number, or a non-empty array of them, with "
+                         f"|z| <= 1e60; got {_describe(z)}")
+    z = values[()]
 
     def linear(V: Any, theta: Any, x: Any, y: Any) -> tuple:
         return z * V, 0.0, 0.0, 0.0
@@ -857,9 +971,9 @@ def stability_limit(method: str, lam: complex) -> float:
     ``-2 Re(lambda) / abs(lambda)**2``; RK4's is found on the ray dt * lambda, dt > 0.
     """
     lam = complex(_kind("lam", lam, numbers.Complex, "a complex eigenvalue [1/s]"))
-    if not (math.isfinite(lam.real) and math.isfinite(lam.imag) and lam.real < 0):
-        raise ValueError(f"lam must have a finite, negative real part (a decaying mode); "
-                         f"got {lam!r}")
+    if not (lam.real < 0 and 1e-100 <= abs(lam) <= 1e100):
+        raise ValueError(f"lam must have a negative real part (a decaying mode) and |lam| in "
+                         f"[1e-100, 1e100] 1/s; got {_describe(lam)}")
     method = _kind("method", method, METHODS)
     if method == "euler":
         return -2.0 * lam.real / abs(lam) ** 2
@@ -995,8 +1109,9 @@ def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0
 
 
 def wrap_angle(theta: Any) -> Any:
-    """Angles ``theta`` [rad] wrapped into (-pi, pi], for plots."""
-    theta = _reals("theta", theta, "rad")
+    """Angles ``theta`` [rad], |theta| <= 1e9 (beyond, a double holds an angle to worse than
+    1e-7 rad once wrapped), wrapped into (-pi, pi], for plots."""
+    theta = _reals("theta", theta, "rad", limit=1e9)
     return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
 
 
@@ -1004,7 +1119,7 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
                 smallest: float = 2.0**-14) -> tuple[float, float]:
     """The largest step of dt, dt/2, ... [s] whose ``error(step)`` is at most ``target``.
 
-    ``error`` returns a number >= 0 (inf for "fails"); returns ``(step, its error)``,
+    ``error`` returns a number >= 0 (``math.inf`` for "fails"); returns ``(step, its error)``,
     or a ValueError when no step down to ``smallest`` [s] meets the target.
     """
     _kind("error", error, Callable, "a function of the step")
@@ -1014,8 +1129,8 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
     while dt >= smallest:
         value = error(dt)
         if not (isinstance(value, numbers.Real) and value >= 0):
-            raise ValueError(f"error({dt:g}) must return a number >= 0 (inf for 'fails'); "
-                             f"got {_describe(value)}")
+            raise ValueError(f"error({dt:g}) must return a number >= 0, or an infinite one for "
+                             f"'fails'; got {_describe(value)}")
         if value <= target:
             return dt, float(value)
         dt /= 2
@@ -1050,12 +1165,13 @@ RHO_SEA_LEVEL = 1.225
 
 
 def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0) -> Any:
-    """A dimensionless lift or drag coefficient c [-] as the report's lumped one,
-    ``1/2 rho S c`` [kg/m], for air density ``rho`` [kg/m**3] and wing area S [m**2].
+    """A dimensionless lift or drag coefficient c [-, |c| <= 1e3] as the report's lumped one,
+    ``1/2 rho S c`` [kg/m], for air density ``rho`` [kg/m**3, in [1e-6, 1e3]] and wing area S
+    [m**2, in [1e-6, 1e6]].
     """
-    coefficient = _reals("coefficient", coefficient, "(dimensionless)")
-    rho = _real("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
-    wing_area = _real("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
+    coefficient = _reals("coefficient", coefficient, "(dimensionless)", limit=1e3)
+    rho = _real("rho", rho, "kg/m**3", at_least=1e-6, at_most=1e3)
+    wing_area = _real("wing_area", wing_area, "m**2", at_least=1e-6, at_most=1e6)
     return 0.5 * rho * wing_area * np.asarray(coefficient, dtype=float)[()]
 
 
@@ -1064,13 +1180,14 @@ def stall_speed(m: float, CL_max: float, g: float = 9.81, rho: float = RHO_SEA_L
     """The minimum flying speed [m/s]: where the lift at the highest lift coefficient
     ``CL_max`` [-] just carries the weight, ``sqrt(2 m g / (rho S CL_max))`` (level flight).
 
-    Mass ``m`` [kg], gravity ``g`` [m/s**2], air density ``rho`` [kg/m**3], wing area S
-    [m**2].  Slower, no trim holds the glider up: a real one is stalled or falling.
+    Mass ``m`` [kg], gravity ``g`` [m/s**2] as :class:`Glider`; ``CL_max`` in [1e-6, 100];
+    air density ``rho`` [kg/m**3] and wing area S [m**2] as :func:`lumped`.  Slower, no trim
+    holds the glider up: a real one is stalled or falling.
     """
     glider = Glider(m=m, g=g)  # m and g within the glider's ranges
-    CL_max = _real("CL_max", CL_max, "(dimensionless)", above=0.0, at_most=100.0)
-    rho = _real("rho", rho, "kg/m**3", above=0.0, at_most=1e3)
-    wing_area = _real("wing_area", wing_area, "m**2", above=0.0, at_most=1e6)
+    CL_max = _real("CL_max", CL_max, "(dimensionless)", at_least=1e-6, at_most=100.0)
+    rho = _real("rho", rho, "kg/m**3", at_least=1e-6, at_most=1e3)
+    wing_area = _real("wing_area", wing_area, "m**2", at_least=1e-6, at_most=1e6)
     return math.sqrt(2 * glider.m * glider.g / (rho * wing_area * CL_max))
 
 
@@ -1078,8 +1195,8 @@ def stall_speed(m: float, CL_max: float, g: float = 9.81, rho: float = RHO_SEA_L
 class DragPolar:
     """Parabolic drag polar ``c_D = c_D0 + c_L**2 / (pi e AR)`` (dimensionless).
 
-    Parameters: ``CD0`` [-] in (0, 10], the zero-lift drag; ``e`` [-] in (0, 1], the
-    Oswald factor; ``AR`` [-] in (0, 1e3], the aspect ratio (Table 2.1: 22.5).
+    Parameters: ``CD0`` [-] in [1e-9, 10], the zero-lift drag; ``e`` [-] in [1e-3, 1], the
+    Oswald factor; ``AR`` [-] in [1e-3, 1e3], the aspect ratio (Table 2.1: 22.5).
     """
 
     CD0: float
@@ -1087,16 +1204,22 @@ class DragPolar:
     AR: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "CD0", _real("CD0", self.CD0, "", above=0.0, at_most=10))
-        object.__setattr__(self, "e", _real("e", self.e, "", above=0.0, at_most=1.0))
-        object.__setattr__(self, "AR", _real("AR", self.AR, "", above=0.0, at_most=1e3))
+        for name, low, high in (("CD0", 1e-9, 10.0), ("e", 1e-3, 1.0), ("AR", 1e-3, 1e3)):
+            object.__setattr__(self, name, _real(name, getattr(self, name), "", at_least=low,
+                                                 at_most=high))
 
     @classmethod
     def with_best_glide(cls, best_glide: float, e: float, AR: float) -> DragPolar:
         """The polar with maximum L/D ``best_glide`` [-]: ``c_D0 = pi e AR / (4 best_glide**2)``."""
         best_glide = _real("best_glide", best_glide, "", at_least=1.0, at_most=1e3)
-        return cls(math.pi * _real("e", e, "", above=0.0, at_most=1.0)
-                   * _real("AR", AR, "", above=0.0, at_most=1e3) / (4 * best_glide**2), e, AR)
+        shape = cls(1.0, e, AR)  # e and AR checked
+        CD0 = math.pi * shape.e * shape.AR / (4 * best_glide**2)
+        if not 1e-9 <= CD0 <= 10.0:
+            raise ValueError(f"best_glide = {best_glide:g} with e = {shape.e:g}, AR = {shape.AR:g} "
+                             f"needs c_D0 = {CD0:.3g}, outside [1e-9, 10]: best_glide must be in "
+                             f"[{max(1.0, math.sqrt(math.pi * shape.e * shape.AR / 40)):.4g}, "
+                             f"{min(1e3, math.sqrt(math.pi * shape.e * shape.AR / 4e-9)):.4g}]")
+        return cls(CD0, shape.e, shape.AR)
 
     @property
     def induced_factor(self) -> float:
@@ -1105,12 +1228,12 @@ class DragPolar:
 
     def CD(self, CL: Any) -> Any:
         """Drag coefficient [-] at lift coefficient ``CL`` [-] (number or array)."""
-        CL = np.asarray(_reals("CL", CL, "(dimensionless)"))
+        CL = np.asarray(_reals("CL", CL, "(dimensionless)", limit=100.0))
         return (self.CD0 + self.induced_factor * CL**2)[()]
 
     def lift_to_drag(self, CL: Any) -> Any:
-        """Lift-to-drag ratio ``CL / CD`` [-] at lift coefficient ``CL`` [-]."""
-        return (np.asarray(_reals("CL", CL, "(dimensionless)")) / self.CD(CL))[()]
+        """Lift-to-drag ratio ``CL / CD`` [-] at lift coefficient ``CL`` [-, |CL| <= 100]."""
+        return (np.asarray(_reals("CL", CL, "(dimensionless)", limit=100.0)) / self.CD(CL))[()]
 
     @property
     def CL_best_glide(self) -> float:
@@ -1152,9 +1275,10 @@ class Sailplane:
         _kind("polar", self.polar, DragPolar, "a gh.DragPolar")
         checked = Glider(m=self.m, g=self.g)  # m and g within the glider's ranges
         for name, value in (("m", checked.m), ("g", checked.g),
-                            ("rho", _real("rho", self.rho, "kg/m**3", above=0, at_most=1e3)),
+                            ("rho", _real("rho", self.rho, "kg/m**3", at_least=1e-6,
+                                          at_most=1e3)),
                             ("wing_area", _real("wing_area", self.wing_area, "m**2",
-                                                above=0.0, at_most=1e6))):
+                                                at_least=1e-6, at_most=1e6))):
             object.__setattr__(self, name, value)
 
     def glider(self, CL: float) -> Any:
@@ -1306,6 +1430,8 @@ def agreement(report: str) -> Agreement:
         raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
                          f"range 'A–B'; got {report!r}")
     kind, number, upper = match.groups()
+    if not all(math.isfinite(float(v)) for v in (number, upper) if v):
+        raise ValueError(f"report must print a number within a float's range; got {report!r}")
     mantissa, _, exponent = number.lower().partition("e")
     power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
     significant = mantissa.lstrip("+-").replace(".", "").lstrip("0")
@@ -1407,6 +1533,14 @@ class Ledger:
                  method: str = "the report's method") -> None:
         self.notebook = _kind("notebook", notebook, _FILE_NAME, "a file name of letters, digits, "
                               "'_', '-' and '.' (no '/' or leading '.')")
+        for name, values in (("parameters", parameters), ("report_parameters", report_parameters)):
+            _kind(name, values, dict | type(None), "a dict of values by parameter name")
+            for key, value in (values or {}).items():
+                _real(f"{name}[{key!r}]", value)
+        if (parameters is None) != (report_parameters is None) or (
+                parameters is not None and set(parameters) != set(report_parameters)):
+            raise ValueError(f"parameters and report_parameters must name the same values; got "
+                             f"{sorted(parameters or {})} and {sorted(report_parameters or {})}")
         self.report_case = parameters == report_parameters
         self.method = _kind("method", method, str, "a string")
         self.rows: list[Claim] = []
@@ -1554,6 +1688,14 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     widget messages (jupyter/nbclient#312).  ``controls`` go to ``interact``.
     """
     _kind("function", function, Callable, "a function that draws")
+    for name, control in controls.items():
+        _kind(name, control, tuple, "a slider (low, high) or (low, high, step)", test=lambda c: (
+            len(c) in (2, 3) and all(isinstance(v, numbers.Real) for v in c) and c[0] < c[1]))
+    try:
+        inspect.signature(function).bind()
+    except TypeError:
+        raise ValueError("function must give every argument a default (the figure drawn before "
+                         "the sliders move)") from None
     if os.environ.get(BATCH_ENV, "") not in ("", "0"):
         function()
         names = ", ".join(controls)
@@ -1613,8 +1755,14 @@ def printed(value: float, spec: str, below: float, unit: str = "") -> str:
     quantity that is zero up to rounding is printed as a bound, never as digits.
     """
     value = _real("value", value)
+    spec = _kind("spec", spec, str, "a format spec for a number, such as '.2f'")
+    unit = _kind("unit", unit, str, "a string")
     below = _real("below", below, unit, above=0.0)
-    text = f"< {below:g}" if abs(value) < below else format(value, spec)
+    try:
+        text = f"< {below:g}" if abs(value) < below else format(value, spec)
+    except ValueError:
+        raise ValueError(f"spec must be a format spec for a number, such as '.2f'; got "
+                         f"{spec!r}") from None
     return f"{text} {unit}".rstrip()
 
 
@@ -1825,7 +1973,11 @@ def _real(name: str, value: Any, unit: str = "", *, above: float | None = None,
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}; got "
                          f"{_describe(value)}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an int or Fraction beyond a float's range
+        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''} within a "
+                         f"float's range (|x| < 1.8e308); got {_describe(value)}") from None
     if not math.isfinite(number):
         raise ValueError(f"{name} must be a finite number{f' ({rule})' if rule else ''}; "
                          f"got {number!r}")
@@ -1839,20 +1991,24 @@ def _real(name: str, value: Any, unit: str = "", *, above: float | None = None,
 
 
 def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
-           pair: bool = False) -> Any:
-    """A number, or an array of numbers, all finite (and > 0 when ``positive``); with
-    ``pair``, a (low, high) pair of numbers with low < high."""
+           pair: bool = False, limit: float = math.inf) -> Any:
+    """A number, or an array of numbers, all finite (and > 0 when ``positive``), none larger
+    than ``limit`` in size; with ``pair``, a (low, high) pair of numbers with low < high."""
     if pair:
         if not isinstance(value, tuple | list) or len(value) != 2:
             raise ValueError(f"{name} must be a pair (low, high) in {unit}; got {_describe(value)}")
-        low, high = (_reals(f"{name}[{k}]", v, unit, positive=positive)
+        low, high = (_reals(f"{name}[{k}]", v, unit, positive=positive, limit=limit)
                      for k, v in enumerate(value))
         if not (np.ndim(low) == np.ndim(high) == 0 and low < high):
             raise ValueError(f"{name} must be (low, high) with low < high; got {value!r}")
         return float(low), float(high)
     rule = f"> 0 {unit}".strip() if positive else (f"in {unit}" if unit else "")
+    bounded = limit < math.inf
+    if bounded:
+        rule = f"{f'in (0, {limit:g}]' if positive else f'in [{-limit:g}, {limit:g}]'} {unit}"
     if not isinstance(value, np.ndarray | list | tuple):
-        return _real(name, value, unit, above=0.0) if positive else _real(name, value, unit)
+        low = {"above": 0.0} if positive else {"at_least": -limit} if bounded else {}
+        return _real(name, value, unit, **low, at_most=limit if bounded else None)
     try:
         array = np.asarray(value)
     except ValueError:
@@ -1862,13 +2018,13 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
         raise ValueError(f"{name} must hold numbers ({rule}); got {_describe(value)}")
     if array.dtype.kind != "f":
         array = array.astype(float)
-    bad = ~np.isfinite(array)
+    bad = ~np.isfinite(array) | (np.abs(array) > limit)
     if positive:
         bad |= array <= 0
     if bad.any():
         index = tuple(int(i[0]) for i in np.nonzero(bad))
         raise ValueError(f"{name}{list(index)} must be a finite number ({rule}); "
-                         f"got {array[index]!r}")
+                         f"got {array[index]:g}")
     return array
 
 
@@ -1886,6 +2042,23 @@ def _kind(name: str, value: Any, kind: Any, what: str = "", *,
     if not ok or (test is not None and not test(value)):
         raise ValueError(f"{name} must be {what}; got {_describe(value)}")
     return value
+
+
+def _checked_step(step: Callable[..., tuple]) -> Callable[..., tuple]:
+    """The public ``euler_step``/``rk4_step``: arguments checked, then the step of section 3
+    (the flights call those through ``STEPS``, unchecked)."""
+    @functools.wraps(step)
+    def checked(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
+        _kind("f", f, Callable, "the slope function f(V, theta, x, y)")
+        _kind("state", state, tuple | list, "(V, theta, x, y)", test=lambda s: len(s) == 4)
+        state = tuple(_real(f"state[{k}]", v, unit, above=0.0 if k == 0 else None)
+                      for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"),
+                                                        strict=True)))
+        return step(f, state, _real("dt", dt, "s", above=0.0))
+    return checked
+
+
+euler_step, rk4_step = _checked_step(euler_step), _checked_step(rk4_step)
 
 
 def _starts(V0: Any, theta0: Any, x0: Any, y0: Any) -> tuple:

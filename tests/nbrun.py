@@ -14,16 +14,22 @@ from __future__ import annotations
 import csv
 import json
 import math
+import multiprocessing
 import os
 import re
 import shlex
 import shutil
+import signal
 import sys
 import time
+import uuid
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import nbformat
+from jupyter_client.manager import AsyncKernelManager
+from jupyter_core.paths import jupyter_runtime_dir
+from traitlets import CaselessStrEnum, default
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
@@ -97,8 +103,10 @@ def run_name(notebook: str, parameters: dict[str, object]) -> str:
 
 
 def execute(notebook: Path, output: Path, parameters: dict[str, object], build: Path,
-            progress: bool = True) -> None:
-    """Execute one notebook with papermill (cwd notebooks/), its files going to ``build``.
+            position: int = 0) -> None:
+    """Execute one notebook with papermill (cwd notebooks/), its files going to ``build``,
+    in a kernel on IPC sockets (:class:`LocalKernelManager`); on a terminal a bar at line
+    ``position`` shows the cell it is running.
 
     The executed notebook is written as ``<name>.partial.ipynb`` and renamed when
     the run finishes; a failed or interrupted run leaves ``<name>.FAILED.ipynb``.
@@ -115,7 +123,9 @@ def execute(notebook: Path, output: Path, parameters: dict[str, object], build: 
     try:
         papermill.execute_notebook(
             str(notebook), str(partial), parameters=parameters, cwd=str(NOTEBOOKS),
-            kernel_name=KERNEL, progress_bar=progress, execution_timeout=900,
+            kernel_name=KERNEL, execution_timeout=900, kernel_manager_class=LocalKernelManager,
+            progress_bar={"desc": notebook.stem, "position": position, "leave": False,
+                          "disable": not sys.stderr.isatty()},
         )
     except BaseException:
         if partial.exists():
@@ -178,8 +188,7 @@ def command_sweep(_words: list[str]) -> int:
         start = time.perf_counter()
         error = ""
         try:
-            execute(NOTEBOOKS / f"{name}.ipynb", folder / f"{label}.ipynb", parameters, folder,
-                    progress=False)
+            execute(NOTEBOOKS / f"{name}.ipynb", folder / f"{label}.ipynb", parameters, folder)
             status = "ok"
         except Exception as exc:  # noqa: BLE001 -- a failed run is listed; the sweep goes on
             status, error = "failed", " ".join(str(exc).split())[:300]
@@ -214,22 +223,36 @@ def run_all(notebooks: list[Path], folder: Path, then: object = None,
     follows each run in its process.  Returns the notebooks that failed (their executed copy
     is ``.FAILED``)."""
     failed = []
-    with ProcessPoolExecutor(max_workers=min(len(notebooks), os.cpu_count() or 1)) as pool:
-        runs = {pool.submit(_run_one, notebook, folder, then, parameters or {}): notebook
-                for notebook in notebooks}
-        for run in as_completed(runs):
-            notebook = runs[run]
-            if run.exception() is None:
-                print(f"== {notebook.stem}: executed", flush=True)
-                continue
-            print(f"{notebook.stem} failed: {run.exception()}", file=sys.stderr)
-            failed.append(notebook)
+    workers = min(len(notebooks), os.cpu_count() or 1)
+    with ProcessPoolExecutor(max_workers=workers, initializer=_leave_interrupts) as pool:
+        runs = {pool.submit(_run_one, notebook, folder, then, parameters or {}, k % workers):
+                notebook for k, notebook in enumerate(notebooks)}
+        try:
+            for run in as_completed(runs):
+                notebook = runs[run]
+                if run.exception() is None:
+                    print(f"== {notebook.stem}: executed", flush=True)
+                    continue
+                print(f"{notebook.stem} failed: {run.exception()}", file=sys.stderr)
+                failed.append(notebook)
+        except KeyboardInterrupt:  # Ctrl-C: the workers stop at once, silently; the caller says so
+            for worker in multiprocessing.active_children():
+                worker.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
     return failed
 
 
-def _run_one(notebook: Path, folder: Path, then: object, parameters: dict[str, object]) -> None:
+def _leave_interrupts() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_one(notebook: Path, folder: Path, then: object, parameters: dict[str, object],
+             position: int) -> None:
+    print(f"== {notebook.stem}: running", flush=True)
     executed = folder / "notebooks" / notebook.name
-    execute(notebook, executed, parameters, folder, progress=False)
+    execute(notebook, executed, parameters, folder, position)
     if then is not None:
         then(executed, notebook)
 
@@ -250,3 +273,28 @@ def command_notebooks(_words: list[str]) -> int:
         shutil.copyfile(folder / "notebooks" / notebook.name, notebook)
     print(f"stored {len(notebooks)} notebooks")
     return 0
+
+
+
+class LocalKernelManager(AsyncKernelManager):
+    """A kernel for this machine only: its sockets are files (IPC transport) in Jupyter's
+    runtime folder (build/.cache/), not TCP ports, so nothing goes over the network and
+    ipykernel has no plain-text TCP to warn about."""
+
+    transport = CaselessStrEnum(["tcp", "ipc"], default_value="ipc", config=True)
+
+    async def _async_launch_kernel(self, kernel_cmd: list[str], **kw: object) -> object:
+        # The kernel's own log (not the notebook's output) goes to a file, so that a run
+        # that is stopped, and its kernels with it, prints nothing from them.
+        log = Path(jupyter_runtime_dir()) / "kernels.log"
+        log.parent.mkdir(parents=True, exist_ok=True)
+        with log.open("a") as stream:  # the kernel holds its own copy
+            kw.setdefault("stderr", stream)
+            return await super()._async_launch_kernel(kernel_cmd, **kw)
+
+    @default("ip")
+    def _ip_default(self) -> str:
+        # One name per kernel: kernels run side by side, and the sockets are ip-1 ... ip-5.
+        runtime = Path(jupyter_runtime_dir())
+        runtime.mkdir(parents=True, exist_ok=True)
+        return str(runtime / f"glider-{uuid.uuid4().hex[:12]}")

@@ -30,7 +30,11 @@ COMMANDS = {"notebooks": nbrun.command_notebooks, "nbval": nbcheck.command_nbval
 
 def main(argv: list[str]) -> int:
     if argv and argv[0] in COMMANDS:
-        return COMMANDS[argv[0]](argv[1:])
+        try:
+            return COMMANDS[argv[0]](argv[1:])
+        except KeyboardInterrupt:  # Ctrl-C: one line, no traceback (make report says its own)
+            print(f"\nmake {argv[0]}: interrupted", file=sys.stderr)
+            return 130
     print(__doc__, file=sys.stderr)
     return 2
 

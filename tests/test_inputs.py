@@ -53,7 +53,7 @@ GOOD = dict(V0=30.0, theta0=-0.1, t_end=10.0, dt=0.1)
          "equal length"),
         (dict(method="leapfrog"), "method must be one of"),
         (dict(t_end=1e6, dt=1e-4), r"flight-steps, beyond the limit"),
-        (dict(sample_every=0), "sample_every must be >= 1"),
+        (dict(sample_every=0), "sample_every must be in \\[1, 2e\\+08\\]"),
         (dict(sample_every=2.5), "sample_every must be a whole number"),
     ],
 )
@@ -67,7 +67,7 @@ def test_bad_simulation_inputs(glider, changes, expected):
     [
         (dict(V0=0.0), "V0 must be > 0 m/s"),
         (dict(t_end=-1.0), "t_end must be > 0 s"),
-        (dict(rtol=0.0), r"rtol must be in \[1e-14, 0.01\]"),
+        (dict(rtol=0.0), r"rtol must be in \[1e-13, 0.01\]"),
         (dict(theta0="x"), "theta0 must be a number"),
     ],
 )

@@ -55,13 +55,13 @@ def test_trim_for_speed_inverts_the_speed_polar():
 
 
 def test_polar_rejects_bad_values():
-    with pytest.raises(ValueError, match=r"e must be in \(0, 1\]"):
+    with pytest.raises(ValueError, match=r"e must be in \[0.001, 1\]"):
         gh.DragPolar(0.01, 1.5, 22.5)
-    with pytest.raises(ValueError, match=r"CD0 must be in \(0, 10\]"):
+    with pytest.raises(ValueError, match=r"CD0 must be in \[1e-09, 10\]"):
         gh.DragPolar(0.0, 0.9, 22.5)
     with pytest.raises(ValueError, match=r"CL must be in \(0, 100\]"):
         CIRRUS.glider(-0.1)
-    with pytest.raises(ValueError, match=r"rho must be in \(0, 1000\]"):
+    with pytest.raises(ValueError, match=r"rho must be in \[1e-06, 1000\]"):
         gh.Sailplane(POLAR, rho=0.0)
     with pytest.raises(ValueError, match=r"polar must be a gh\.DragPolar"):
         gh.Sailplane(0.9)

@@ -52,7 +52,7 @@ def test_beyond_euler_s_limit_a_small_disturbance_grows(glider):
 
 
 def test_a_growing_mode_has_no_stability_limit():
-    with pytest.raises(ValueError, match="lam must have a finite, negative real part"):
+    with pytest.raises(ValueError, match="lam must have a negative real part"):
         gh.stability_limit("euler", 0.01 + 0.3j)
 
 

@@ -1,5 +1,5 @@
 # The same check as this project's own CI: .ci/run on a clean checkout (it builds .venv from
-# environment.txt, then runs make lint, make test, make exercises and make report).
+# environment.txt, then runs make lint, make test, make exercises, make stranger and make report).
 name: ci
 on:
   push:

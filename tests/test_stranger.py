@@ -1,0 +1,23 @@
+"""The stranger's probe of the input contract (tests/stranger.py): a fast share of its cases
+here; all of them in CI (``make stranger``)."""
+
+from collections import Counter
+
+import stranger
+
+import glider_helpers as gh
+
+
+def test_the_probe_covers_every_public_function_with_over_500_cases():
+    every = stranger.cases()
+    assert len(every) >= 500
+    public = {name for name in gh.__all__ if callable(getattr(gh, name))}
+    assert public <= {case["public"] for case in every}
+
+
+def test_the_strangers_probe_finds_no_broken_case():
+    results = stranger.run(stranger.subset())
+    broken = [f"[{r['outcome']}] {r['setup']} {r['call']} -> {r['detail']}" for r in results
+              if r["outcome"] in stranger.BREAKS]
+    assert not broken, "\n".join(broken)
+    assert Counter(r["outcome"] for r in results)["finite, checked"] > 50
