@@ -610,7 +610,7 @@ def _progress(method: str, steps: int, width: int) -> Any:
         return None
     from tqdm.auto import tqdm
 
-    return tqdm(total=steps, unit="step", unit_scale=True, leave=False,
+    return tqdm(total=steps, unit="step", unit_scale=True, leave=True,
                 desc=f"{METHOD_NAMES[method]}, {width} flight{'s' if width > 1 else ''}")
 
 
