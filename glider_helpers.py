@@ -868,34 +868,39 @@ def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t
         theta = _real("frozen", frozen, "rad (the angle held)")
     row, f = (0 if variable == "V" else 1), slope(glider, moving=variable)
     if dt is None:
-        t_end = _real("t_end", t_end, "s", above=0.0, at_most=1e7)
-        seconds = np.arange(math.floor(t_end) + 1.0)
-        if seconds[-1] < t_end:  # "reached t_end" means a sample at t_end
-            seconds = np.append(seconds, t_end)
-        try:
-            sol = _solve(f, [V, theta, 0.0, 0.0], t_end, seconds, 1e-12, 1e-12, "frozen_equation")
-        except _LeftModel as left:
-            return FrozenSolution(np.zeros(1), np.array([(V, theta)[row]]), STATUSES[left.code],
-                                  "the solver asked for a state outside the model; the arrays "
-                                  "hold the start only")
-        if sol.status == 1:
-            t_zero = float(sol.t_events[0][0])
-            return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "zero_speed",
-                                  f"speed reaches zero at t = {t_zero:.6g} s. {_FROZEN_STOP}")
-        if sol.status != 0:  # the solver gave up (a step too small for the state's rates)
-            t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y).reshape(4, -1)
-            if t.size == 0:
-                t, states = np.zeros(1), np.array([[V], [theta], [0.0], [0.0]])
-            return FrozenSolution(t, states[row], "diverged", f"the solver stopped after "
-                                  f"t = {t[-1]:.6g} s: {sol.message}")
-        return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
+        return _frozen_solved(f, V, theta, row, _real("t_end", t_end, "s", above=0.0, at_most=1e7))
     t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
-    steps, rows, stop = _fly(euler_step, f, (V, theta, 0.0, 0.0), dt, n, 1)
+    steps, rows, stop = _fly(STEPS["euler"], f, (V, theta, 0.0, 0.0), dt, n, 1)
     message = _stop_message(stop.code, "euler", stop.steps * dt, dt, stop.V, t_end)
     if stop.code == 1:  # the angle is held: the full model's reason (dtheta/dt / V) does not apply
         message = (f"speed reaches zero after t = {stop.steps * dt:.6g} s: the next Euler step "
                    f"(dt = {dt:.6g} s) would take it to V = {stop.V:.3g} m/s <= 0. {_FROZEN_STOP}")
     return FrozenSolution(steps * dt, rows[:, row].copy(), STATUSES[stop.code], message)
+
+
+def _frozen_solved(f: Callable[..., Any], V: float, theta: float, row: int,
+                   t_end: float) -> FrozenSolution:
+    """:func:`frozen_equation` by DOP853, sampled every second and at ``t_end``."""
+    seconds = np.arange(math.floor(t_end) + 1.0)
+    if seconds[-1] < t_end:  # "reached t_end" means a sample at t_end
+        seconds = np.append(seconds, t_end)
+    try:
+        sol = _solve(f, [V, theta, 0.0, 0.0], t_end, seconds, 1e-12, 1e-12, "frozen_equation")
+    except _LeftModel as left:
+        return FrozenSolution(np.zeros(1), np.array([(V, theta)[row]]), STATUSES[left.code],
+                              "the solver asked for a state outside the model; the arrays "
+                              "hold the start only")
+    if sol.status == 1:
+        t_zero = float(sol.t_events[0][0])
+        return FrozenSolution(np.append(sol.t, t_zero), np.append(sol.y[0], 0.0), "zero_speed",
+                              f"speed reaches zero at t = {t_zero:.6g} s. {_FROZEN_STOP}")
+    if sol.status != 0:  # the solver gave up (a step too small for the state's rates)
+        t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y).reshape(4, -1)
+        if t.size == 0:
+            t, states = np.zeros(1), np.array([[V], [theta], [0.0], [0.0]])
+        return FrozenSolution(t, states[row], "diverged", f"the solver stopped after "
+                              f"t = {t[-1]:.6g} s: {sol.message}")
+    return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
 
 
 # 7. Analysis: slopes, the phugoid, stability, peaks, periods, errors.
@@ -1960,12 +1965,8 @@ def _real(name: str, value: Any, unit: str = "", *, above: float | None = None,
         rule = "in" if unit else ""
     rule = f"{rule} {unit}".strip()
     if isinstance(value, str):
-        try:
-            float(value)
-            hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill "
-                    f"use -p {name} {value}, not -r")
-        except ValueError:
-            hint = ""
+        hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill use -p "
+                f"{name} {value}, not -r") if re.fullmatch(_NUMBER, value.strip()) else ""
         raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}, not the "
                          f"string {value!r}{hint}")
     if isinstance(value, np.ndarray) and value.ndim == 0:
