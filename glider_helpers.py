@@ -573,6 +573,8 @@ def _fly_batch(step: Callable[..., tuple], watch: _Watch, state: tuple, dt: floa
                     row += 1
                 if bar is not None and i % 1024 == 0:
                     bar.update(1024)
+        if bar is not None:
+            bar.update(n % 1024)  # the steps since its last move: it ends at 100 %
     finally:
         if bar is not None:
             bar.close()

@@ -39,7 +39,7 @@ def test_a_long_batch_shows_a_bar_and_flies_the_same_states(monkeypatch, capsys)
     monkeypatch.setattr(gh, "PROGRESS_AFTER", 0.0)
     shown = gh.simulate(GLIDER, *starts, 100.0, 1 / 64, sample_every=5)
     assert same(shown, quiet)
-    assert "Euler, 3 flights" in capsys.readouterr().err
+    assert "Euler, 3 flights: 100%" in capsys.readouterr().err  # 6400 steps: not whole 1024s
 
 
 def test_no_bar_in_unattended_runs_or_for_short_work(monkeypatch, capsys):
