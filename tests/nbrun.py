@@ -250,7 +250,9 @@ def _leave_interrupts() -> None:
 
 def _run_one(notebook: Path, folder: Path, then: object, parameters: dict[str, object],
              position: int) -> None:
-    print(f"== {notebook.stem}: running", flush=True)
+    # One write: two workers start at once, and print() writes the line and its end apart.
+    sys.stdout.write(f"== {notebook.stem}: running\n")
+    sys.stdout.flush()
     executed = folder / "notebooks" / notebook.name
     execute(notebook, executed, parameters, folder, position)
     if then is not None:
