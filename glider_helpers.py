@@ -607,8 +607,7 @@ def _estimate(method: str, steps: float, width: int) -> float:
 def _progress(method: str, steps: int, width: int) -> Any:
     """A progress bar (tqdm.auto: a widget in a notebook, a line on a terminal) over
     ``steps`` steps when they are estimated to take more than PROGRESS_AFTER; else None."""
-    if _estimate(method, steps, width) < PROGRESS_AFTER or os.environ.get(BATCH_ENV, "") not in (
-            "", "0"):
+    if _estimate(method, steps, width) < PROGRESS_AFTER or _unattended():
         return None
     from tqdm.auto import tqdm
 
@@ -1689,6 +1688,11 @@ def _explanation(name: str, pair: Any) -> tuple[float, str] | None:
 BATCH_ENV = "GLIDER_BATCH"
 
 
+def _unattended() -> bool:
+    """True in unattended runs (BATCH_ENV set): no widgets, no progress bars."""
+    return os.environ.get(BATCH_ENV, "") not in ("", "0")
+
+
 def explore(function: Callable[..., None], **controls: Any) -> None:
     """An ``ipywidgets.interact`` explorer, or, in unattended runs (``GLIDER_BATCH``
     set), one call of ``function`` with its defaults: nbclient can deadlock on
@@ -1703,7 +1707,7 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     except TypeError:
         raise ValueError("function must give every argument a default (the figure drawn before "
                          "the sliders move)") from None
-    if os.environ.get(BATCH_ENV, "") not in ("", "0"):
+    if _unattended():
         function()
         names = ", ".join(controls)
         print(f"Explorer (sliders for {names}): run this cell in JupyterLab to use it.")

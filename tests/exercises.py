@@ -22,7 +22,8 @@ SLIPS = {"the sign": "-({})", "a factor of 2": "2 * ({})", "a factor of 1/2": "(
          "the unit": "math.degrees({})"}
 
 
-def _check_call(source: str) -> ast.Call:
+def check_call(source: str) -> ast.Call:
+    """The gh.check call of a check cell."""
     return next(node for node in ast.walk(ast.parse(source))
                 if isinstance(node, ast.Call) and ast.unparse(node.func) == "gh.check")
 
@@ -34,7 +35,7 @@ def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
         cells.append(cell)
         if "check" not in cell.metadata.get("tags", []):
             continue
-        call = _check_call(cell.source)
+        call = check_call(cell.source)
         answer = ast.unparse(call.args[1])
         in_radians = len(call.args) > 3 and ast.literal_eval(call.args[3]) == "rad"
         for slip, wrong in SLIPS.items():
@@ -64,7 +65,7 @@ def verify(executed: Path) -> list[str]:
         if "check" not in cell.metadata.get("tags", []):
             continue
         verdict = _printed(cell).strip()
-        number = _check_call(cell.source).args[0].value
+        number = check_call(cell.source).args[0].value
         if ": right (" not in verdict:
             problems.append(f"{executed.stem} exercise {number}: {verdict or '(nothing printed)'}")
         rejected = []

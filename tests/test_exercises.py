@@ -101,8 +101,7 @@ def test_each_exercise_is_a_question_an_answer_cell_a_hidden_model_answer_and_a_
         body = model.source.split("if answers:\n", 1)[1]
         assert re.search(rf"^    {variable} = ", body, re.MULTILINE), number
         assert tags(check) == {"check"}, number
-        call = next(node for node in ast.walk(ast.parse(check.source))
-                    if isinstance(node, ast.Call) and ast.unparse(node.func) == "gh.check")
+        call = exercises.check_call(check.source)
         exercise, given, expected = call.args[:3]
         assert ast.literal_eval(exercise) == number
         assert ast.unparse(given) == variable
