@@ -34,8 +34,8 @@ $(STAMP): environment.txt
 	@# The lock lists every package: --no-deps installs exactly it (see environment.txt).
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -r environment.txt
 	$(BIN)/python -m ipykernel install --sys-prefix --name $(KERNEL) --display-name "Python (glider)"
-	@# Put the project folder on the venv's path, so notebooks (run in notebooks/) import the helper.
-	$(BIN)/python -c 'import site, sys; open(site.getsitepackages()[0] + "/glider_project.pth", "w").write(sys.argv[1] + "\n")' "$(CURDIR)"
+	@# Put the project folder (the helper) and notebooks/ (the chapters' modules) on the venv's path.
+	$(BIN)/python -c 'import site, sys; open(site.getsitepackages()[0] + "/glider_project.pth", "w").write(sys.argv[1] + "\n" + sys.argv[1] + "/notebooks\n")' "$(CURDIR)"
 	touch $@
 
 setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel

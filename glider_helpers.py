@@ -11,11 +11,13 @@ eigenvalues -- is derived from the sympy expressions in :data:`MODEL`.  Import i
 Read top to bottom: 1. the model; 2. the glider; 3. the two steps and the loop of one flight;
 4. ``simulate`` and ``reference``; 5. equilibrium, Jacobian, eigenvalues -- the core.  Then
 the machinery: 6. batches, limits and messages; 7. analysis; 8. refinement (Chapter 6);
-9. the reproduction ledger; 10. plots; 11. the input checks.
+9. plots; 10. the input checks.  What is about the report (the reproduction ledger) and about
+the course (exercise checks, explorers) lives beside the chapters, in ``notebooks/``.
 
-Every public function checks its input: a bad value raises a ``ValueError`` that names the
-parameter and the accepted range; a flight that leaves the model (its speed would reach zero,
-or its state stops being finite) ends with a status and a message, never NaN, inf or a warning.
+Every public function declares what it accepts with ``@accepts`` above its definition: a bad
+value raises a ``ValueError`` that names the argument and the accepted range; a flight that
+leaves the model (its speed would reach zero, or its state stops being finite) ends with a
+status and a message, never NaN, inf or a warning.
 """
 
 from __future__ import annotations
@@ -24,16 +26,13 @@ import array
 import dataclasses
 import functools
 import inspect
-import json
 import math
 import numbers
 import os
 import re
-import types
 from collections.abc import Callable
 from functools import cache
-from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -42,24 +41,79 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
-    "BUILD", "HOW_TO_READ", "MODEL", "PARAMETERS", "PRECISION_RULE", "RHO_SEA_LEVEL", "SOURCES",
-    "VERDICTS", "Claim", "DragPolar", "Flight", "Glider", "Ledger", "Parameter", "Sailplane",
-    "agreement", "amplification_factor", "check", "damping_ratio", "derive_model",
-    "describe_figure",
-    "eigenvalues", "equilibrium", "euler_step", "explore", "fit_damped_oscillation",
-    "frozen_equation", "glider_class", "halve_until", "jacobian", "lumped",
-    "mark_vertical_exaggeration", "max_errors", "observed_order", "oscillation_period",
-    "phugoid_period", "plot_direction_field", "plot_phase", "plot_stability_region",
-    "plot_time_series", "plot_trajectory", "printed", "reference", "report_rates", "rhs",
-    "rk4_step", "save_figure", "simulate", "slope", "stability_limit", "stall_speed",
-    "touchdown", "use_style", "velocity_peaks", "wrap_angle",
+    "LABELS", "MODEL", "PARAMETERS", "RHO_SEA_LEVEL", "DragPolar", "Flight", "Glider",
+    "Parameter", "Sailplane", "amplification_factor", "damping_ratio", "derive_model",
+    "eigenvalues", "equilibrium", "euler_step", "fit_damped_oscillation", "frozen_equation",
+    "glider_class", "halve_until", "jacobian", "lumped", "mark_vertical_exaggeration",
+    "max_errors", "observed_order", "oscillation_period", "phugoid_period",
+    "plot_direction_field", "plot_phase", "plot_stability_region", "plot_time_series",
+    "plot_trajectory", "reference", "report_rates", "rhs", "rk4_step", "simulate", "slope",
+    "stability_limit", "stall_speed", "touchdown", "velocity_peaks", "wrap_angle",
 ]
+
+
+# How a function declares what it accepts (the checks themselves are section 10).
+def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Callable]:
+    """Declare, above a function, what each of its arguments accepts.
+
+    ``declared`` maps an argument's name to its check: ``check(name, value)`` returns the
+    value as the function uses it (a float, a checked array) or raises a ValueError that
+    names the argument and its accepted range.  Only the arguments the caller passes are
+    checked; a default is the function's own.  The function's source, ``inspect.getsource``,
+    shows the declaration and the body: together they are the code that runs.
+    """
+    def decorate(function: Callable) -> Callable:
+        signature = inspect.signature(function)
+        unknown = set(declared) - set(signature.parameters)
+        if unknown:
+            raise TypeError(f"{function.__name__} has no argument {sorted(unknown)}")
+
+        @functools.wraps(function)
+        def checked(*args: Any, **kwargs: Any) -> Any:
+            bound = signature.bind(*args, **kwargs)
+            for name, value in bound.arguments.items():
+                if name in declared:
+                    bound.arguments[name] = declared[name](name, value)
+            return function(*bound.args, **bound.kwargs)
+
+        return checked
+
+    return decorate
+
+
+def number(unit: str = "", **bounds: Any) -> Callable[[str, Any], float]:
+    """A finite number [unit] as a float; ``bounds``: ``above``, ``at_least``, ``at_most``,
+    ``whole`` (see :func:`_real`)."""
+    return lambda name, value: _real(name, value, unit, **bounds)
+
+
+def numbers_or_array(unit: str = "", **options: Any) -> Callable[[str, Any], Any]:
+    """A finite number or a non-empty array of them [unit]; ``options``: ``positive``,
+    ``pair``, ``limit`` (see :func:`_reals`)."""
+    return lambda name, value: _reals(name, value, unit, **options)
+
+
+def one_of(*choices: str) -> Callable[[str, Any], str]:
+    """One of the strings ``choices``."""
+    return lambda name, value: _kind(name, value, choices)
+
+
+def instance(kind: Any, what: str, test: Callable[[Any], bool] | None = None
+             ) -> Callable[[str, Any], Any]:
+    """An instance of ``kind`` (described as ``what``) that passes ``test``."""
+    return lambda name, value: _kind(name, value, kind, what, test=test)
+
+
+def optional(check: Callable[[str, Any], Any]) -> Callable[[str, Any], Any]:
+    """None, or what ``check`` accepts."""
+    return lambda name, value: None if value is None else check(name, value)
 
 
 # 1. The model.
 class Parameter(NamedTuple):
     """One parameter of the model: its sympy ``symbol`` name, its ``field`` name on a
-    :class:`Glider`, ``unit``, accepted range ``[low, high]`` and ``default``."""
+    :class:`Glider`, ``unit``, accepted range ``[low, high]``, ``default`` and what it is
+    (``meaning``)."""
 
     symbol: str
     field: str
@@ -67,15 +121,17 @@ class Parameter(NamedTuple):
     low: float
     high: float
     default: float
+    meaning: str = ""
 
 
-#: The report's parameters, written once; Glider's fields, checks and value order follow.
-#: Within these ranges nothing the model derives overflows.  Defaults: the report's Cirrus.
+#: The report's parameters, written once: Glider's fields, their checks, value order and
+#: documentation follow.  Within these ranges nothing the model derives overflows.  Defaults:
+#: the report's Cirrus.
 PARAMETERS = (
-    Parameter("m", "m", "kg", 1e-12, 1e12, 390.0),  # mass, Table 2.1
-    Parameter("g", "g", "m/s**2", 1e-12, 1e12, 9.81),  # gravitational acceleration
-    Parameter("C_D", "CD", "kg/m", 0.0, 1e12, 0.04),  # lumped drag: drag = C_D V**2
-    Parameter("C_L", "CL", "kg/m", 1e-12, 1e12, 1.48),  # lumped lift: lift = C_L V**2
+    Parameter("m", "m", "kg", 1e-12, 1e12, 390.0, "mass, Table 2.1"),
+    Parameter("g", "g", "m/s**2", 1e-12, 1e12, 9.81, "gravitational acceleration"),
+    Parameter("C_D", "CD", "kg/m", 0.0, 1e12, 0.04, "lumped drag: drag = C_D V**2"),
+    Parameter("C_L", "CL", "kg/m", 1e-12, 1e12, 1.48, "lumped lift: lift = C_L V**2"),
 )
 
 
@@ -92,8 +148,9 @@ def report_rates(V: sp.Expr, theta: sp.Expr, m: sp.Expr, g: sp.Expr, C_D: sp.Exp
 class SymbolicModel:
     """Equations of motion and what sympy derives from them: the ``state`` symbols
     ``(V, theta, x, y)``, the ``parameters`` (of ``table``), ``rhs``, the steady glide
-    ``theta_eq``, ``V_eq``, and the ``jacobian`` of (dV/dt, dtheta/dt) in (V, theta), also at
-    the steady glide (``jacobian_eq``).  ``MODEL.V``, ``MODEL.C_L``: a symbol by its name.
+    ``theta_eq``, ``V_eq`` (functions of the height y when the rates use it), and the
+    ``jacobian`` of (dV/dt, dtheta/dt) in (V, theta), also at the steady glide
+    (``jacobian_eq``).  ``MODEL.V``, ``MODEL.C_L``: a symbol by its name.
     """
 
     table: tuple[Parameter, ...]
@@ -123,27 +180,37 @@ class SymbolicModel:
         ]
 
 
+def _a_table(table: Any) -> bool:
+    return isinstance(table, tuple) and bool(table) and all(isinstance(p, Parameter)
+                                                            for p in table)
+
+
+@accepts(rates=instance(Callable, "a function of V, theta (x, y if it uses them) and the "
+                        "table's symbols by name, returning the four rates"),
+         table=instance(tuple, "a non-empty tuple of gh.Parameter", test=_a_table))
 def derive_model(rates: Callable[..., tuple] = report_rates,
                  table: tuple[Parameter, ...] = PARAMETERS) -> SymbolicModel:
-    """The model of ``rates`` (a function of V, theta and the ``table``'s symbols by name,
-    returning the four rates) with its steady glide and Jacobian, derived by sympy."""
-    # Checked here without the checks of section 11: MODEL is derived at import, before them.
-    if not callable(rates):
-        raise ValueError(f"rates must be a function of V, theta and the parameters; got {rates!r}")
-    if not (isinstance(table, tuple) and table and all(isinstance(p, Parameter) for p in table)):
-        raise ValueError(f"table must be a non-empty tuple of gh.Parameter; got {table!r}")
+    """The model of ``rates`` with its steady glide and Jacobian, derived by sympy.
+
+    ``rates(V, theta, ..., <the table's symbols by name>)`` returns the four rates (dV/dt,
+    dtheta/dt, dx/dt, dy/dt); it is handed ``x`` and ``y`` as well when it names them (air
+    that thins with height: ``def rates(V, theta, y, m, g, C_D, C_L, H): ...``).  The steady
+    glide is the root that glides forward at the table's defaults and y = 0.
+    """
     V = sp.Symbol("V", positive=True)
     theta, x, y = sp.symbols("theta x y", real=True)
     parameters = {p.symbol: sp.Symbol(p.symbol, positive=True) for p in table}
+    asked = inspect.signature(rates).parameters
+    position = {name: symbol for name, symbol in (("x", x), ("y", y)) if name in asked}
     try:
-        rhs = sp.ImmutableMatrix(rates(V, theta, **parameters))
+        rhs = sp.ImmutableMatrix(rates(V, theta, **position, **parameters))
     except TypeError as error:
-        raise ValueError(f"rates must take V, theta and the table's symbols "
-                         f"{sorted(parameters)} by name: {error}") from None
+        raise ValueError(f"rates must take V, theta (x, y if it uses them) and the table's "
+                         f"symbols {sorted(parameters)} by name: {error}") from None
     if rhs.shape != (4, 1):
         raise ValueError(f"rates must return the four rates (V, theta, x, y); got {rhs.shape[0]}")
-    defaults = {parameters[p.symbol]: p.default for p in table}
-    V_eq, theta_eq = _steady_glide(rhs, V, theta, defaults)
+    at_defaults = {parameters[p.symbol]: p.default for p in table} | {x: 0, y: 0}
+    V_eq, theta_eq = _steady_glide(rhs, V, theta, at_defaults)
     jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
     jacobian_eq = sp.ImmutableMatrix(sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq})))
     return SymbolicModel(table, (V, theta, x, y), tuple(parameters.values()), rhs, theta_eq,
@@ -151,18 +218,18 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
 
 
 def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol,
-                  defaults: dict) -> tuple[sp.Expr, sp.Expr]:
+                  at_defaults: dict) -> tuple[sp.Expr, sp.Expr]:
     """Where dV/dt = dtheta/dt = 0, by elimination rather than a recipe for these equations:
     with w = V**2, s = sin(theta), c = cos(theta) and s**2 + c**2 = 1 the rates' numerators
     are polynomials; of their roots, the one that glides forward (w > 0, c > 0) at the
-    ``defaults`` is the steady glide."""
+    defaults (``at_defaults``, height 0) is the steady glide."""
     w = sp.Symbol("w", positive=True)
     s, c = sp.symbols("s c", real=True)
     polynomials = [sp.expand(sp.numer(sp.together(rate)).subs(
         {sp.sin(theta): s, sp.cos(theta): c}).subs(V, sp.sqrt(w))) for rate in rhs[:2]]
     roots = sp.solve([*polynomials, s**2 + c**2 - 1], [w, s, c], dict=True)
     for root in roots:
-        w_value, c_value = (complex(root[u].subs(defaults)) for u in (w, c))
+        w_value, c_value = (complex(root[u].subs(at_defaults)) for u in (w, c))
         if abs(w_value.imag) < 1e-12 < w_value.real and c_value.real > 0:
             return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
     raise ValueError(f"rates must have a steady glide (V > 0, forward); sympy found {roots}")
@@ -185,31 +252,28 @@ class _SquarePrinter(PythonCodePrinter):
 
 @cache
 def _compiled(model: SymbolicModel, what: str, module: str = "math") -> Callable[..., Any]:
-    """``model`` lambdified once: ``"rhs"`` as ``f(V, theta, x, y, <parameters>)``,
+    """``model`` lambdified once: ``"rhs"`` as ``f(<parameters>, V, theta, x, y)``,
     ``"rhs V"``/``"rhs theta"`` (only that variable moves), ``"equilibrium"``
-    (``f(<parameters>)``), ``"jacobian"`` (``f(V, theta, <parameters>)``) or ``"jacobian at the
-    steady glide"`` (``f(<parameters>)``), for ``module``
+    (``f(x, y, <parameters>)``), ``"jacobian"`` (``f(V, theta, x, y, <parameters>)``) or
+    ``"jacobian at the steady glide"`` (``f(x, y, <parameters>)``), for ``module``
     "math" (floats) or "numpy" (arrays)."""
     state, parameters = model.state, model.parameters
+    position = state[2:]
     if what == "equilibrium":
-        return sp.lambdify(parameters, (model.V_eq, model.theta_eq), module)
+        return sp.lambdify((*position, *parameters), (model.V_eq, model.theta_eq), module)
     if what == "jacobian":
-        return sp.lambdify((*state[:2], *parameters), model.jacobian.tolist(), module)
+        return sp.lambdify((*state, *parameters), model.jacobian.tolist(), module)
     if what == "jacobian at the steady glide":
-        return sp.lambdify(parameters, model.jacobian_eq.tolist(), module)
+        return sp.lambdify((*position, *parameters), model.jacobian_eq.tolist(), module)
     rows = list(model.rhs)
     if what != "rhs":
         moving = 0 if what == "rhs V" else 1
         rows = [row if k == moving else sp.S.Zero for k, row in enumerate(rows)]
     printer = _SquarePrinter({"fully_qualified_modules": False, "inline": True,
                               "allow_unknown_functions": True, "user_functions": {}})
-    return sp.lambdify((*state, *parameters), tuple(rows), module, cse=True, printer=printer)
-
-
-# The round-off probe (tests/notebook_tools.py probe) sets this: g is then scaled by
-# 1 + 2**-48, which moves only the last bits of every result, so that a stored output
-# printing round-off shows up as a changed number.
-_G_SCALE = 1.0 + 2.0**-48 if os.environ.get("GLIDER_ROUNDOFF_PROBE", "") not in ("", "0") else 1.0
+    # The parameters first: functools.partial binds them positionally, which costs a flight
+    # nothing (binding by keyword made the Euler loop 1.4x slower).
+    return sp.lambdify((*parameters, *state), tuple(rows), module, cse=True, printer=printer)
 
 
 # 2. The glider.
@@ -219,15 +283,14 @@ class _GliderBehaviour:
     model: SymbolicModel
 
     def __post_init__(self) -> None:
-        for p in self.model.table:
+        for p in self.model.table:  # each field's range, as PARAMETERS declares it
             value = _real(p.field, getattr(self, p.field), p.unit, at_least=p.low, at_most=p.high)
             object.__setattr__(self, p.field, value)
 
     @property
     def arguments(self) -> dict[str, float]:
         """The parameters by their symbols' names, as the lambdified model takes them."""
-        return {p.symbol: getattr(self, p.field) * (_G_SCALE if p.symbol == "g" else 1.0)
-                for p in self.model.table}
+        return {p.symbol: getattr(self, p.field) for p in self.model.table}
 
     @property
     def substitutions(self) -> dict[sp.Symbol, float]:
@@ -242,61 +305,80 @@ class _GliderBehaviour:
         return self.CL / self.CD
 
 
+def _fields_doc(table: tuple[Parameter, ...], indent: str = "") -> str:
+    """The numpydoc "Parameters" section of a glider class: each field, unit, range, default
+    (``indent``: that of the docstring it ends)."""
+    rows = ["Parameters", "----------"] + [
+        f"{p.field} : float, default {p.default:g}\n{indent}    {p.meaning or p.symbol} "
+        f"[{p.unit}], in [{p.low:g}, {p.high:g}]" for p in table]
+    return "\n\n" + "\n".join(f"{indent}{row}" for row in rows) + "\n"
+
+
+@accepts(model=instance(SymbolicModel, "a model from gh.derive_model"),
+         name=instance(str, "a Python name, such as 'Glider'", test=str.isidentifier))
 def glider_class(model: SymbolicModel, name: str = "Glider") -> type:
     """A frozen dataclass with one field per parameter of ``model.table`` (its default, its
     range checked on creation), the parameters bound for the model's functions."""
-    if not isinstance(model, SymbolicModel):  # plain checks: Glider is built at import
-        raise ValueError(f"model must be a model from gh.derive_model; got {model!r}")
-    if not (isinstance(name, str) and name.isidentifier()):
-        raise ValueError(f"name must be a Python name, such as 'Glider'; got {name!r}")
     fields = [(p.field, float, dataclasses.field(default=p.default)) for p in model.table]
     cls = dataclasses.make_dataclass(name, fields, bases=(_GliderBehaviour,), frozen=True,
                                      namespace={"model": model, "__module__": __name__})
-    rows = "\n".join(f"    {p.field}: {p.symbol} [{p.unit}] in [{p.low:g}, {p.high:g}], default "
-                     f"{p.default:g}" for p in model.table)
-    cls.__doc__ = f"One glider of the model: its parameters, checked on creation.\n\n{rows}\n"
+    cls.__doc__ = "One glider of the model: its parameters, checked on creation." + \
+        _fields_doc(model.table)
     return cls
 
 
-#: The report's glider: ``Glider(m=390.0, g=9.81, CD=0.04, CL=1.48)`` (the defaults).
-Glider = glider_class(MODEL)
+# Built at import, before the checks of section 10 exist: its arguments are ours.
+class Glider(glider_class.__wrapped__(MODEL, "_ReportGlider")):
+    """The report's glider: ``Glider(m=390.0, g=9.81, CD=0.04, CL=1.48)`` by default.
+
+    A frozen dataclass with one field per row of :data:`PARAMETERS` (the fields, their units
+    and accepted ranges are listed below); a value outside its range is a ValueError naming
+    the field.  ``dataclasses.replace(glider, CD=0.155)`` is the same glider with another
+    drag.  For another model, :func:`glider_class` makes the class of its gliders.
+    """
 
 
+Glider.__doc__ = Glider.__doc__.rstrip() + _fields_doc(PARAMETERS, "    ")
+
+
+@accepts(glider=instance(_GliderBehaviour, "a gh.Glider"), module=one_of("math", "numpy"),
+         moving=optional(one_of("V", "theta")))
 def slope(glider: Any, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
     """The right-hand side of ``glider``'s model as ``f(V, theta, x, y)`` -> the four rates,
     for floats (``module="math"``) or arrays ("numpy"); ``moving`` ("V" or "theta") holds the
     other variables still (the report's §3.1)."""
-    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    _kind("module", module, ("math", "numpy"))
-    if moving is not None:
-        _kind("moving", moving, ("V", "theta"))
     function = _compiled(glider.model, "rhs" if moving is None else f"rhs {moving}", module)
-    return _bind(function, glider.arguments)
-
-
-def _bind(function: Callable[..., Any], arguments: dict[str, float]) -> Callable[..., Any]:
-    """``function(V, theta, x, y, **arguments)`` as ``f(V, theta, x, y)``: the arguments become
-    the defaults of a copy of the function.  Measured on the §4.4 flight (128 000 Euler steps):
-    0.065 s this way, 0.072 s through a closure, 0.102 s through functools.partial; the closure
-    would take the Euler floor (4x the report's loop) from 4.5x to about 4.1x."""
-    names = function.__code__.co_varnames[4:function.__code__.co_argcount]
-    return types.FunctionType(function.__code__, function.__globals__, "slope",
-                              tuple(arguments[name] for name in names))
+    return functools.partial(function, *glider.arguments.values())
 
 
 # 3. The two steps, and the loop of one flight.
+def _a_state(state: Any) -> bool:
+    return isinstance(state, tuple | list) and len(state) == 4
+
+
+def _state(name: str, state: Any) -> tuple:
+    """``(V [m/s, > 0], theta [rad], x [m], y [m])``: numbers, or arrays of numbers."""
+    _kind(name, state, tuple | list, "(V, theta, x, y)", test=_a_state)
+    return tuple(_reals(f"{name}[{k}]", v, unit, positive=k == 0)
+                 for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"), strict=True)))
+
+
+@accepts(f=instance(Callable, "the slope function f(V, theta, x, y)"), state=_state,
+         dt=number("s", above=0.0))
 def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
 
     Every variable moves by ``dt`` [s] times its slope at the old state.  ``f`` returns the
     four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``, floats or arrays; the
-    result is the state ``dt`` later.  No checks: the loop checks every state it accepts.
+    result is the state ``dt`` later.
     """
     V, theta, x, y = state
     dV, dtheta, dx, dy = f(V, theta, x, y)
     return V + dt * dV, theta + dt * dtheta, x + dt * dx, y + dt * dy
 
 
+@accepts(f=instance(Callable, "the slope function f(V, theta, x, y)"), state=_state,
+         dt=number("s", above=0.0))
 def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One classical fourth-order Runge-Kutta step (arguments as :func:`euler_step`).
 
@@ -317,10 +399,15 @@ def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
             y + w * (k1y + 2 * k2y + 2 * k3y + k4y))
 
 
-STEPS = {"euler": euler_step, "rk4": rk4_step}
+#: The steps the flights take: the bodies above (the loop checks every state it accepts, so
+#: the flights skip the argument checks of a call from outside).
+STEPS = {"euler": euler_step.__wrapped__, "rk4": rk4_step.__wrapped__}
+METHODS = tuple(STEPS)
 #: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
 #: speed to V <= 0 where the model is singular, or the state stopped being finite.
 STATUSES = ("ok", "zero_speed", "diverged")
+#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
+MAX_FLIGHT_STEPS = 200_000_000
 
 
 class _LeftModel(Exception):
@@ -387,6 +474,15 @@ def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: fl
 
 
 # 4. simulate and reference.
+GLIDER = instance(_GliderBehaviour, "a gh.Glider")
+T_END = number("s", above=0.0, at_most=1e9)
+
+
+@accepts(glider=GLIDER, V0=numbers_or_array("m/s", positive=True),
+         theta0=numbers_or_array("rad"), t_end=T_END, dt=number("s", above=0.0),
+         method=one_of(*METHODS), x0=numbers_or_array("m"), y0=numbers_or_array("m"),
+         sample_every=optional(number("steps", at_least=1, at_most=MAX_FLIGHT_STEPS,
+                                      whole=True)))
 def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method: str = "euler",
              x0: Any = 0.0, y0: Any = 0.0, *, sample_every: int | None = 1) -> Flight:
     """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
@@ -399,14 +495,14 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     [s] in (0, t_end]; ``sample_every=k`` keeps every k-th step and the last (None: start and
     end).  Returns a :class:`Flight` sampled at ``t = i*dt``.
     """
-    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    method = _kind("method", method, METHODS)
-    start = _starts(V0, theta0, x0, y0)
-    if np.ndim(start[0]) == 1:
-        return _simulate_batch(glider, start, t_end, dt, method, sample_every)
+    width = _batch_width(V0, theta0, x0, y0)  # before any copy: a refused batch costs nothing
+    if width:
+        return _simulate_batch(glider, (V0, theta0, x0, y0), width, t_end, dt, method,
+                               sample_every)
     # Measured with tracemalloc: a kept state costs ~59 bytes at the peak (four doubles, the
     # buffer growing, the arrays).
-    t_end, dt, n, every = _plan(t_end, dt, 1, 64, 0, sample_every, method)
+    n, every = _plan(t_end, dt, 1, 64, 0, sample_every, method)
+    start = (V0, theta0, x0, y0)
     f = slope(glider) if method == "euler" else _guarded(slope(glider))
     bar = _progress(method, n, 1)
     if bar is None:
@@ -416,6 +512,9 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop)
 
 
+@accepts(glider=GLIDER, V0=number("m/s", above=0.0), theta0=number("rad"), t_end=T_END,
+         x0=number("m"), y0=number("m"), rtol=number("", at_least=1e-13, at_most=1e-2),
+         atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)))
 def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
               y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
               dt: float | None = None) -> Flight:
@@ -426,16 +525,8 @@ def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float 
     :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
     at ``t = k*dt`` as simulate would, instead of at the solver's steps.
     """
-    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    start = (_real("V0", V0, "m/s", above=0.0), _real("theta0", theta0, "rad"),
-             _real("x0", x0, "m"), _real("y0", y0, "m"))
-    rtol, atol = (_real(name, v, "", at_least=1e-13, at_most=1e-2)
-                  for name, v in (("rtol", rtol), ("atol", atol)))
-    t_end = _real("t_end", t_end, "s", above=0.0)
-    t_eval = None
-    if dt is not None:
-        _, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 8)
-        t_eval = np.arange(n + 1) * dt
+    start = (float(V0), float(theta0), float(x0), float(y0))
+    t_eval = None if dt is None else np.arange(_plan(t_end, dt, sample_bytes=5 * 8)[0] + 1) * dt
     t_final = t_end if t_eval is None else float(t_eval[-1])
     try:
         sol = _solve(slope(glider), list(start), t_final, t_eval, rtol, atol)
@@ -447,31 +538,35 @@ def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float 
     return _solved_flight(glider, start, t_end, t_final, dt, sol)
 
 
-# 5. The steady glide, the Jacobian and its eigenvalues.
-def equilibrium(glider: Any) -> tuple[float, float]:
-    """The steady glide, equations 4.1-4.2 as sympy derives them:
-    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``.
+# 5. The steady glide, the Jacobian and its eigenvalues, at a height y (the model's own
+#    when its rates use y; the report's do not).
+@accepts(glider=GLIDER, y=number("m"))
+def equilibrium(glider: Any, y: float = 0.0) -> tuple[float, float]:
+    """The steady glide at height ``y`` [m], equations 4.1-4.2 as sympy derives them:
+    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``
+    for the report's model; a ValueError naming the parameters when there is none.
     """
-    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    V_eq, theta_eq = _compiled(glider.model, "equilibrium")(**glider.arguments)
-    return float(V_eq), float(theta_eq)
+    steady = _at_height(glider, "equilibrium", y)
+    V_eq, theta_eq = (float(v) for v in steady)
+    return V_eq, theta_eq
 
 
-def jacobian(glider: Any, V: float | None = None, theta: float | None = None) -> np.ndarray:
+@accepts(glider=GLIDER, V=optional(number("m/s", above=0.0)), theta=optional(number("rad")),
+         y=number("m"))
+def jacobian(glider: Any, V: float | None = None, theta: float | None = None,
+             y: float = 0.0) -> np.ndarray:
     """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
-    (the steady glide when omitted: sympy's Jacobian there, exact at every accepted glider):
-    ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
+    and height ``y`` [m] (the steady glide when V and theta are omitted: sympy's Jacobian
+    there, exact at every accepted glider): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
     """
-    V_eq, theta_eq = equilibrium(glider)
-    at_glide = V is None and theta is None
-    V = V_eq if V is None else _real("V", V, "m/s", above=0.0)
-    theta = theta_eq if theta is None else _real("theta", theta, "rad")
+    V_eq, theta_eq = equilibrium(glider, y)
+    if V is None and theta is None:
+        return np.asarray(_at_height(glider, "jacobian at the steady glide", y), dtype=float)
+    V = V_eq if V is None else V
+    theta = theta_eq if theta is None else theta
     try:
-        if at_glide:
-            rows = _compiled(glider.model, "jacobian at the steady glide")(**glider.arguments)
-        else:
-            rows = _compiled(glider.model, "jacobian")(V, theta, **glider.arguments)
-        matrix = np.asarray(rows, dtype=float)
+        matrix = np.asarray(_compiled(glider.model, "jacobian")(
+            V, theta, 0.0, y, **glider.arguments), dtype=float)
     except (OverflowError, ZeroDivisionError):
         matrix = np.full((2, 2), np.inf)
     if not np.isfinite(matrix).all():
@@ -480,23 +575,45 @@ def jacobian(glider: Any, V: float | None = None, theta: float | None = None) ->
     return matrix
 
 
-def eigenvalues(glider: Any) -> np.ndarray:
-    """Eigenvalues [1/s] of the Jacobian at the steady glide, positive imaginary part first
-    (a complex pair, a stable spiral, for the report's gliders).
+@accepts(glider=GLIDER, y=number("m"))
+def eigenvalues(glider: Any, y: float = 0.0) -> np.ndarray:
+    """Eigenvalues [1/s] of the Jacobian at the steady glide at height ``y`` [m], positive
+    imaginary part first (a complex pair, a stable spiral, for the report's gliders).
     """
-    lam = np.linalg.eigvals(jacobian(glider)).astype(complex)
+    lam = np.linalg.eigvals(jacobian(glider, y=y)).astype(complex)
     return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
 
 
+def _at_height(glider: Any, what: str, y: float) -> Any:
+    """The lambdified steady glide (``what``: "equilibrium" or "jacobian at the steady
+    glide") at x = 0 and height ``y``; a ValueError naming the parameters when it has no
+    finite real value."""
+    try:
+        values = _compiled(glider.model, what)(0.0, y, **glider.arguments)
+        finite = all(math.isfinite(v) for v in np.ravel(np.asarray(values, dtype=float)))
+    except (ValueError, ZeroDivisionError, OverflowError, TypeError):
+        finite = False
+    if not finite:
+        raise ValueError(_no_steady_glide(glider, y))
+    return values
+
+
+def _no_steady_glide(glider: Any, y: float) -> str:
+    """Why the steady glide has no value: the parameters away from their defaults, by name."""
+    moved = [f"{p.field} = {getattr(glider, p.field):g} {p.unit} (default {p.default:g})"
+             for p in glider.model.table if getattr(glider, p.field) != p.default]
+    moved += [f"y = {y:g} m"] if y else []
+    return ("this glider has no steady glide (V > 0, forward) with "
+            f"{', '.join(moved) or 'its default parameters'}: its steady-glide expression has "
+            "no finite real value there; move those back towards their defaults")
+
+
 # 6. The machinery: batches, limits, messages, the Flight.
-METHODS = ("euler", "rk4")
 METHOD_NAMES = {"euler": "Euler", "rk4": "RK4", "dop853": "DOP853"}
 #: Right-hand-side evaluations per fixed step of each method.
 EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
 #: Largest memory [bytes] that one flight computation may need.
 MAX_MEMORY_BYTES = 1 << 30
-#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
-MAX_FLIGHT_STEPS = 200_000_000
 #: Seconds per step and per flight-step of simulate, (single flight, batch), measured on the
 #: README's 2-core machine: the estimate behind the progress bars and the work cap's message.
 _COST = {"euler": ((5e-7, 0.0), (1.5e-5, 1.5e-8)), "rk4": ((2.2e-6, 0.0), (6e-5, 8e-8))}
@@ -506,6 +623,13 @@ PROGRESS_AFTER = 5.0
 _PART_STEPS = 500_000  # steps between two moves of a single flight's bar (about 0.25 s)
 #: Largest number of right-hand-side evaluations of one converged solution.
 MAX_REFERENCE_EVALUATIONS = 5_000_000
+#: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
+BATCH_ENV = "GLIDER_BATCH"
+
+
+def _unattended() -> bool:
+    """True in unattended runs (BATCH_ENV set): no progress bars, no widgets."""
+    return os.environ.get(BATCH_ENV, "") not in ("", "0")
 
 
 class _Watch:
@@ -581,14 +705,29 @@ def _fly_batch(step: Callable[..., tuple], watch: _Watch, state: tuple, dt: floa
     return steps, kept, stop
 
 
-def _simulate_batch(glider: Any, start: tuple, t_end: float, dt: float, method: str,
-                    sample_every: int | None) -> Flight:
+def _batch_width(V0: Any, theta0: Any, x0: Any, y0: Any) -> int:
+    """How many flights the starts hold: 0 for four numbers, else the common length of the
+    1-D arrays among them (numbers go with every flight)."""
+    shapes = {name: np.shape(v) for name, v in (("V0", V0), ("theta0", theta0), ("x0", x0),
+                                                   ("y0", y0))}
+    for name, shape in shapes.items():
+        if len(shape) > 1:
+            raise ValueError(f"{name} must be a number or a 1-D array; got shape {shape}")
+    lengths = {shape[0] for shape in shapes.values() if shape}
+    if len(lengths) > 1:
+        raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
+                         f"got lengths {[s[0] if s else 1 for s in shapes.values()]}")
+    return lengths.pop() if lengths else 0
+
+
+def _simulate_batch(glider: Any, starts: tuple, width: int, t_end: float, dt: float,
+                    method: str, sample_every: int | None) -> Flight:
     """:func:`simulate` for starts given as arrays; after a member stops its arrays are
     masked (its last valid state beneath)."""
-    width = start[0].size
     # Measured with tracemalloc: a kept state costs 32 bytes per flight (preallocated) and one
     # for the mask; an RK4 step works with ~400 bytes per flight.
-    t_end, dt, n, every = _plan(t_end, dt, width, 33 * width, 400 * width, sample_every, method)
+    n, every = _plan(t_end, dt, width, 33 * width, 400 * width, sample_every, method)
+    start = tuple(np.array(np.broadcast_to(v, (width,)), dtype=float) for v in starts)
     watch = _Watch(slope(glider, "numpy"), width, stages=method == "rk4")
     steps, kept, stop = _fly_batch(STEPS[method], watch, start, dt, n, every,
                                    _progress(method, n, width))
@@ -636,12 +775,11 @@ def _fly_in_parts(step: Callable[..., tuple], f: Callable[..., Any], state: tupl
         bar.close()
 
 
-def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, working: int = 0,
-          sample_every: Any = 1, method: str = "euler") -> tuple[float, float, int, int]:
-    """Check t_end, dt and sample_every; refuse work or memory (bytes per kept step, working
-    bytes) over the limits.  Returns ``(t_end, dt, n = round(t_end / dt), every)``."""
-    t_end = _real("t_end", t_end, "s", above=0.0, at_most=1e9)
-    dt = _real("dt", dt, "s", above=0.0)
+def _plan(t_end: float, dt: float, width: int = 1, sample_bytes: int = 0, working: int = 0,
+          sample_every: int | None = 1, method: str = "euler") -> tuple[int, int]:
+    """Refuse a step longer than the flight, and work or memory (bytes per kept step, working
+    bytes) over the limits (each argument checked by its caller's declaration).  Returns
+    ``(n = round(t_end / dt), every)``."""
     if dt > t_end:
         raise ValueError(f"dt must be in (0, t_end] = (0, {t_end:g}] s; got {dt:g}")
     if not t_end / MAX_FLIGHT_STEPS * width <= dt:  # t_end / dt * width steps, without overflow
@@ -653,15 +791,14 @@ def _plan(t_end: Any, dt: Any, width: int = 1, sample_bytes: int = 0, working: i
             f"would take about {_estimate(method, MAX_FLIGHT_STEPS / width, width) / 60:.0f} "
             "minutes: use a larger dt, a shorter t_end or fewer flights")
     n = round(t_end / dt)
-    every = max(n, 1) if sample_every is None else int(_real(
-        "sample_every", sample_every, "steps", at_least=1, at_most=MAX_FLIGHT_STEPS, whole=True))
+    every = max(n, 1) if sample_every is None else int(sample_every)
     needed = (n // every + 2) * sample_bytes + working
     if needed > MAX_MEMORY_BYTES:
         raise ValueError(
             f"t_end/dt = {n} steps for {width} flight(s) would need {needed / 2**30:.3g} GiB "
             f"(limit {MAX_MEMORY_BYTES / 2**30:.0f} GiB): use a larger dt, fewer flights, or "
             "sample_every=k to keep every k-th step (None: the final state only)")
-    return t_end, dt, n, every
+    return n, every
 
 
 def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float,
@@ -852,26 +989,28 @@ _FROZEN_STOP = ("With the angle held, equation 2.1 alone goes on through V = 0, 
                 "V > 0 does not describe: the run ends at the last valid state.")
 
 
+@accepts(glider=GLIDER, variable=one_of("V", "theta"), t_end=T_END,
+         dt=optional(number("s", above=0.0)), y=number("m"))
 def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t_end: float,
-                    dt: float | None = None) -> FrozenSolution:
+                    dt: float | None = None, y: float = 0.0) -> FrozenSolution:
     """Equation 2.1 (``variable="V"``) or 2.2 (``"theta"``) alone, the other variable held
-    at ``frozen`` [rad or m/s], from ``initial`` [m/s or rad] to ``t_end`` [s]: the report's
-    §3.1.  Flown by the same loop (Euler, step ``dt`` [s]) or, for ``dt=None``, by DOP853
-    sampled every second.
+    at ``frozen`` [rad or m/s], from ``initial`` [m/s or rad] to ``t_end`` [s], at height
+    ``y`` [m]: the report's §3.1.  Flown by the same loop (Euler, step ``dt`` [s]) or, for
+    ``dt=None``, by DOP853 sampled every second (then t_end <= 1e7 s).
     """
-    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    variable = _kind("variable", variable, ("V", "theta"))
-    if variable == "theta":
-        V = _real("frozen", frozen, "m/s (the speed held)", above=0.0)
-        theta = _real("initial", initial, "rad")
-    else:
-        V = _real("initial", initial, "m/s", above=0.0)
-        theta = _real("frozen", frozen, "rad (the angle held)")
+    # Which of initial and frozen is the speed depends on variable: checked here, not declared.
+    speed, angle = (frozen, initial) if variable == "theta" else (initial, frozen)
+    held = " (the speed held)" if variable == "theta" else ""
+    V = _real("frozen" if variable == "theta" else "initial", speed, f"m/s{held}", above=0.0)
+    theta = _real("initial" if variable == "theta" else "frozen", angle,
+                  "rad" if variable == "theta" else "rad (the angle held)")
     row, f = (0 if variable == "V" else 1), slope(glider, moving=variable)
     if dt is None:
-        return _frozen_solved(f, V, theta, row, _real("t_end", t_end, "s", above=0.0, at_most=1e7))
-    t_end, dt, n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
-    steps, rows, stop = _fly(STEPS["euler"], f, (V, theta, 0.0, 0.0), dt, n, 1)
+        if t_end > 1e7:
+            raise ValueError(f"t_end must be in (0, 1e+07] s for dt=None; got {t_end:g}")
+        return _frozen_solved(f, V, theta, y, row, t_end)
+    n, _ = _plan(t_end, dt, sample_bytes=5 * 16)
+    steps, rows, stop = _fly(STEPS["euler"], f, (V, theta, 0.0, y), dt, n, 1)
     message = _stop_message(stop.code, "euler", stop.steps * dt, dt, stop.V, t_end)
     if stop.code == 1:  # the angle is held: the full model's reason (dtheta/dt / V) does not apply
         message = (f"speed reaches zero after t = {stop.steps * dt:.6g} s: the next Euler step "
@@ -879,14 +1018,14 @@ def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t
     return FrozenSolution(steps * dt, rows[:, row].copy(), STATUSES[stop.code], message)
 
 
-def _frozen_solved(f: Callable[..., Any], V: float, theta: float, row: int,
+def _frozen_solved(f: Callable[..., Any], V: float, theta: float, y: float, row: int,
                    t_end: float) -> FrozenSolution:
     """:func:`frozen_equation` by DOP853, sampled every second and at ``t_end``."""
     seconds = np.arange(math.floor(t_end) + 1.0)
     if seconds[-1] < t_end:  # "reached t_end" means a sample at t_end
         seconds = np.append(seconds, t_end)
     try:
-        sol = _solve(f, [V, theta, 0.0, 0.0], t_end, seconds, 1e-12, 1e-12, "frozen_equation")
+        sol = _solve(f, [V, theta, 0.0, y], t_end, seconds, 1e-12, 1e-12, "frozen_equation")
     except _LeftModel as left:
         return FrozenSolution(np.zeros(1), np.array([(V, theta)[row]]), STATUSES[left.code],
                               "the solver asked for a state outside the model; the arrays "
@@ -898,27 +1037,27 @@ def _frozen_solved(f: Callable[..., Any], V: float, theta: float, row: int,
     if sol.status != 0:  # the solver gave up (a step too small for the state's rates)
         t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y).reshape(4, -1)
         if t.size == 0:
-            t, states = np.zeros(1), np.array([[V], [theta], [0.0], [0.0]])
+            t, states = np.zeros(1), np.array([[V], [theta], [0.0], [y]])
         return FrozenSolution(t, states[row], "diverged", f"the solver stopped after "
                               f"t = {t[-1]:.6g} s: {sol.message}")
     return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
 
 
 # 7. Analysis: slopes, the phugoid, stability, peaks, periods, errors.
-def rhs(glider: Any, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
+@accepts(glider=GLIDER, V=numbers_or_array("m/s", positive=True),
+         theta=numbers_or_array("rad"), y=number("m"))
+def rhs(glider: Any, V: Any, theta: Any, y: float = 0.0) -> tuple[Any, Any, Any, Any]:
     """The slopes of equations 2.1-2.4 at speed ``V`` [m/s, > 0] and angle ``theta`` [rad]
-    (numbers or arrays): ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt, dy/dt [m/s])``.
+    (numbers or arrays), at height ``y`` [m]: ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt,
+    dy/dt [m/s])``.
     """
-    glider = _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    V = _reals("V", V, "m/s", positive=True)
-    theta = _reals("theta", theta, "rad")
     try:
         shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
     except ValueError:
         raise ValueError(f"V and theta must be numbers or arrays of one shape; got shapes "
                          f"{np.shape(V)} and {np.shape(theta)}") from None
     with np.errstate(all="ignore"):
-        slopes = slope(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, 0.0)
+        slopes = slope(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, y)
     slopes = tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
     if not all(np.isfinite(s).all() for s in slopes):
         overflowing = ~np.atleast_1d(np.isfinite(sum(np.abs(s) for s in slopes)))
@@ -928,23 +1067,27 @@ def rhs(glider: Any, V: Any, theta: Any) -> tuple[Any, Any, Any, Any]:
     return slopes
 
 
-def phugoid_period(glider: Any) -> float:
-    """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid); a
-    ValueError when the eigenvalues are real and nothing oscillates.
+@accepts(glider=GLIDER, y=number("m"))
+def phugoid_period(glider: Any, y: float = 0.0) -> float:
+    """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid) at height
+    ``y`` [m]; a ValueError when the eigenvalues are real and nothing oscillates.
     """
-    omega = eigenvalues(glider)[0].imag
+    omega = eigenvalues(glider, y)[0].imag
     if not (omega > 0 and math.isfinite(2 * math.pi / omega)):
         raise ValueError(f"this glider (CD = {glider.CD:g}, CL = {glider.CL:g} kg/m) does not "
                          "oscillate: its eigenvalues are real, so it has no phugoid period")
     return 2 * math.pi / omega
 
 
-def damping_ratio(glider: Any) -> float:
-    """Damping ratio -Re(lambda) / abs(lambda) [-] of the linearised oscillation."""
-    lam = eigenvalues(glider)[0]
+@accepts(glider=GLIDER, y=number("m"))
+def damping_ratio(glider: Any, y: float = 0.0) -> float:
+    """Damping ratio -Re(lambda) / abs(lambda) [-] of the linearised oscillation at height
+    ``y`` [m]."""
+    lam = eigenvalues(glider, y)[0]
     return float(-lam.real / abs(lam))
 
 
+@accepts(method=one_of(*METHODS), z=lambda name, value: _complex_numbers(name, value, 1e60))
 def amplification_factor(method: str, z: Any) -> Any:
     """What one step of ``method`` ("euler" or "rk4") multiplies u by on du/dt = lambda u,
     for ``z = dt * lambda`` (complex, number or array) [-]: the step itself, applied to
@@ -953,15 +1096,7 @@ def amplification_factor(method: str, z: Any) -> Any:
     A step is stable on the linearised phugoid when ``abs(amplification_factor(method,
     dt * lambda)) <= 1``: a small disturbance then does not grow from step to step.
     """
-    step = STEPS[_kind("method", method, METHODS)]
-    try:
-        values = None if isinstance(z, str) else np.asarray(z, dtype=complex)
-    except (TypeError, ValueError):
-        values = None
-    if values is None or values.size == 0 or not (np.abs(values) <= 1e60).all():
-        raise ValueError(f"z must be a finite complex number, or a non-empty array of them, with "
-                         f"|z| <= 1e60; got {_describe(z)}")
-    z = values[()]
+    step = STEPS[method]
 
     def linear(V: Any, theta: Any, x: Any, y: Any) -> tuple:
         return z * V, 0.0, 0.0, 0.0
@@ -969,6 +1104,16 @@ def amplification_factor(method: str, z: Any) -> Any:
     return step(linear, (1.0 + 0j, 0.0, 0.0, 0.0), 1.0)[0]
 
 
+def _decaying(name: str, value: Any) -> complex:
+    """A complex eigenvalue [1/s] of a decaying mode: Re < 0, |lam| in [1e-100, 1e100]."""
+    lam = _complex_numbers(name, value, math.inf, "a complex eigenvalue [1/s]")
+    if not (np.ndim(lam) == 0 and lam.real < 0 and 1e-100 <= abs(lam) <= 1e100):
+        raise ValueError(f"{name} must have a negative real part (a decaying mode) and |{name}| "
+                         f"in [1e-100, 1e100] 1/s; got {_describe(value)}")
+    return complex(lam)
+
+
+@accepts(method=one_of(*METHODS), lam=_decaying)
 def stability_limit(method: str, lam: complex) -> float:
     """The largest step [s] for which ``method`` is stable on du/dt = lambda u: every step up
     to it keeps ``abs(amplification_factor(method, dt * lambda)) <= 1``.
@@ -976,22 +1121,21 @@ def stability_limit(method: str, lam: complex) -> float:
     ``lam`` [1/s] must have a negative real part (a decaying mode).  Euler's limit is
     ``-2 Re(lambda) / abs(lambda)**2``; RK4's is found on the ray dt * lambda, dt > 0.
     """
-    lam = complex(_kind("lam", lam, numbers.Complex, "a complex eigenvalue [1/s]"))
-    if not (lam.real < 0 and 1e-100 <= abs(lam) <= 1e100):
-        raise ValueError(f"lam must have a negative real part (a decaying mode) and |lam| in "
-                         f"[1e-100, 1e100] 1/s; got {_describe(lam)}")
-    method = _kind("method", method, METHODS)
     if method == "euler":
         return -2.0 * lam.real / abs(lam) ** 2
     from scipy.optimize import brentq
 
-    def growth(dt: float) -> float:
-        return abs(amplification_factor(method, dt * lam)) - 1.0
+    # Found on the ray z = r u, u = lam / |lam|, in the plane of z = dt lam (so the search's
+    # accuracy does not depend on |lam|); RK4's region lies within |z| < 3.
+    direction = lam / abs(lam)
 
-    # RK4's region lies within |z| < 3: the first step beyond its boundary is below 3/|lambda|.
-    steps = np.linspace(0.0, 3.0 / abs(lam), 3001)[1:]
-    beyond = int(np.argmax(np.abs(amplification_factor(method, steps * lam)) > 1.0))
-    return float(brentq(growth, steps[beyond - 1], steps[beyond], xtol=1e-14, rtol=1e-14))
+    def growth(r: float) -> float:
+        return abs(amplification_factor(method, r * direction)) - 1.0
+
+    radii = np.linspace(0.0, 3.0, 3001)[1:]
+    beyond = int(np.argmax(np.abs(amplification_factor(method, radii * direction)) > 1.0))
+    edge = brentq(growth, radii[beyond - 1], radii[beyond], xtol=1e-15, rtol=1e-15)
+    return float(edge / abs(lam))
 
 
 class DampedOscillation(NamedTuple):
@@ -1005,22 +1149,32 @@ class DampedOscillation(NamedTuple):
     rms: float
 
 
+def _oscillating(name: str, value: Any) -> complex:
+    """A complex number [1/s] with a finite, positive imaginary part."""
+    guess = _complex_numbers(name, value, 1e100, "a complex number [1/s]")
+    if not (np.ndim(guess) == 0 and guess.imag > 0):
+        raise ValueError(f"{name} must have a finite, positive imaginary part [1/s]; got "
+                         f"{_describe(value)}")
+    return complex(guess)
+
+
+@accepts(t=numbers_or_array("s"), values=numbers_or_array(""), guess=_oscillating)
 def fit_damped_oscillation(t: Any, values: Any, guess: complex) -> DampedOscillation:
     """The damped oscillation that fits ``values`` at times ``t`` [s] best (least squares).
 
     The centre of a decaying swing is its fitted ``c``, not the mean of a window: the mean
     is pulled towards the larger, earlier half-swings.  ``guess`` [1/s] starts the search
     for ``s + i omega`` (the Jacobian's eigenvalue, :func:`eigenvalues`); for each trial the
-    centre and the two amplitudes follow by linear least squares.
+    centre and the two amplitudes follow by linear least squares.  A search that does not
+    converge, or ends on a curve that does not follow the samples, is a ValueError.
     """
-    t, values = (np.asarray(_reals(name, v, unit), dtype=float)
-                 for name, v, unit in (("t", t, "s"), ("values", values, "")))
-    if t.ndim != 1 or t.shape != values.shape or t.size < 6:
-        raise ValueError(f"t and values must be 1-D of equal length >= 6; got shapes {t.shape} "
-                         f"and {values.shape}")
-    guess = complex(_kind("guess", guess, numbers.Complex, "a complex number [1/s]"))
-    if not (guess.imag > 0 and math.isfinite(guess.real) and math.isfinite(guess.imag)):
-        raise ValueError(f"guess must have a finite, positive imaginary part [1/s]; got {guess!r}")
+    t, values = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
+    if t.ndim != 1 or t.shape != values.shape or t.size < 6 or not np.all(np.diff(t) > 0):
+        raise ValueError(f"t and values must be 1-D of equal length >= 6, t increasing; got "
+                         f"shapes {t.shape} and {values.shape}")
+    spread = float(np.std(values))
+    if not spread > 0:
+        raise ValueError("values must swing: all the samples are equal, so nothing oscillates")
     from scipy.optimize import least_squares
 
     def basis(rate_omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -1032,13 +1186,19 @@ def fit_damped_oscillation(t: Any, values: Any, guess: complex) -> DampedOscilla
 
     def residual(rate_omega: np.ndarray) -> np.ndarray:
         columns, coefficients = basis(rate_omega)
-        return columns @ coefficients - values
+        return (columns @ coefficients - values) / spread  # the search sees no units or scale
 
     scale = [max(abs(guess.real), 1e-3 * guess.imag), guess.imag]
     solution = least_squares(residual, [guess.real, guess.imag], x_scale=scale, xtol=1e-14,
                              ftol=1e-14, gtol=1e-14)
     _, (centre, _, _) = basis(solution.x)
-    rms = float(np.sqrt(np.mean(residual(solution.x) ** 2)))
+    rms = float(np.sqrt(np.mean(residual(solution.x) ** 2))) * spread
+    # A fit that explains under three quarters of the swing's variance has not found it.
+    if solution.status <= 0 or not rms <= 0.5 * spread:
+        raise ValueError(f"guess = {guess:.3g} 1/s did not lead to a damped oscillation through "
+                         f"these samples (rms of the residuals {rms:.3g}, of the samples "
+                         f"{spread:.3g}; {solution.message}): start the search "
+                         "nearer (the Jacobian's eigenvalue) or fit a window that swings")
     return DampedOscillation(float(centre), float(solution.x[0]), float(solution.x[1]), rms)
 
 
@@ -1053,18 +1213,22 @@ class Peaks(NamedTuple):
     V: np.ndarray
 
 
+TRUE_OR_FALSE = instance(bool, "True or False")
+
+
+@accepts(flight=_single, refine=TRUE_OR_FALSE)
 def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
     """Local maxima of V(t) of a single flight: :class:`Peaks` (t [s], V [m/s]).
 
-    A peak is larger than the sample before and not smaller than the one after (a flat
-    top counts once).  ``refine`` moves it to the vertex of the parabola through it and
+    A peak is a sample larger than its neighbours (``scipy.signal.find_peaks``; a flat top
+    counts once, at its middle).  ``refine`` moves it to the vertex of the parabola through it and
     its neighbours (spaced evenly or not), or, for the reference, to the root of dV/dt on
     its dense output.
     """
-    flight = _single("flight", flight)
-    _kind("refine", refine, bool, "True or False")
+    from scipy.signal import find_peaks  # here: importing scipy.signal costs ~0.2 s
+
     V, t = np.asarray(flight.V), np.asarray(flight.t)
-    i = np.flatnonzero((V[1:-1] > V[:-2]) & (V[1:-1] >= V[2:])) + 1
+    i = find_peaks(V)[0]
     if not refine or i.size == 0:
         return Peaks(t[i], V[i])
     if flight.dense is not None:
@@ -1088,6 +1252,7 @@ def velocity_peaks(flight: Flight, refine: bool = True) -> Peaks:
     return Peaks(t[i] + offset, V[i] + b * offset + c * offset**2)
 
 
+@accepts(flight=_single, refine=TRUE_OR_FALSE)
 def oscillation_period(flight: Flight, refine: bool = True) -> float:
     """Mean time between successive speed peaks of a single flight [s] (at least two peaks)."""
     peaks = velocity_peaks(flight, refine=refine)
@@ -1098,29 +1263,36 @@ def oscillation_period(flight: Flight, refine: bool = True) -> float:
     return float((peaks.t[-1] - peaks.t[0]) / (peaks.t.size - 1))
 
 
+@accepts(coarse=number(), medium=number(), fine=number(), ratio=number("", above=1.0))
 def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0) -> float:
     """Observed order of convergence of one quantity computed with steps h, h/ratio, h/ratio**2.
 
     ``log(|coarse - medium| / |medium - fine|) / log(ratio)``; a ValueError when
     two values are equal, i.e. the differences have reached round-off.
     """
-    coarse, medium, fine = (_real(name, value) for name, value in
-                            (("coarse", coarse), ("medium", medium), ("fine", fine)))
-    ratio = _real("ratio", ratio, "", above=1.0)
     first, second = abs(coarse - medium), abs(medium - fine)
-    if not (first > 0 and second > 0) or not math.isfinite(first / second):
+    if not (first > 0 and second > 0):
         raise ValueError(f"coarse, medium and fine must differ ({coarse!r}, {medium!r}, "
                          f"{fine!r}): the differences are at round-off, so no order is defined")
-    return math.log(first / second) / math.log(ratio)
+    if math.isinf(first) or math.isinf(second):  # beyond a double: halve both sides first
+        first, second = abs(coarse / 2 - medium / 2), abs(medium / 2 - fine / 2)
+    return (math.log(first) - math.log(second)) / math.log(ratio)
 
 
+@accepts(theta=numbers_or_array("rad", limit=1e9))
 def wrap_angle(theta: Any) -> Any:
     """Angles ``theta`` [rad], |theta| <= 1e9 (beyond, a double holds an angle to worse than
     1e-7 rad once wrapped), wrapped into (-pi, pi], for plots."""
-    theta = _reals("theta", theta, "rad", limit=1e9)
-    return np.pi - np.mod(np.pi - np.asarray(theta), 2 * np.pi)
+    return _wrapped(theta)
 
 
+def _wrapped(theta: Any) -> Any:
+    """:func:`wrap_angle` without the checks (masked arrays keep their mask)."""
+    return np.pi - np.mod(np.pi - theta, 2 * np.pi)
+
+
+@accepts(error=instance(Callable, "a function of the step"), target=number("", at_least=0.0),
+         dt=number("s", above=0.0), smallest=number("s", above=0.0))
 def halve_until(error: Callable[[float], float], target: float, dt: float,
                 smallest: float = 2.0**-14) -> tuple[float, float]:
     """The largest step of dt, dt/2, ... [s] whose ``error(step)`` is at most ``target``.
@@ -1128,10 +1300,8 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
     ``error`` returns a number >= 0 (``math.inf`` for "fails"); returns ``(step, its error)``,
     or a ValueError when no step down to ``smallest`` [s] meets the target.
     """
-    _kind("error", error, Callable, "a function of the step")
-    target = _real("target", target, "", at_least=0.0)
-    dt = _real("dt", dt, "s", above=0.0)
-    smallest = _real("smallest", smallest, "s", above=0.0, at_most=dt)
+    if smallest > dt:
+        raise ValueError(f"smallest must be in (0, dt] = (0, {dt:g}] s; got {smallest:g}")
     while dt >= smallest:
         value = error(dt)
         if not (isinstance(value, numbers.Real) and value >= 0):
@@ -1143,13 +1313,13 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
     raise ValueError(f"target {target:g} is met by no step down to smallest = {smallest:g} s")
 
 
+@accepts(flight=_single, ref=_single)
 def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
     """Largest deviation of a single fixed-step flight from ``ref`` over its samples.
 
     ``ref`` is the :func:`reference` of the same glider and start, over at least
     the same span.  Returns ``{"V": m/s, "theta": rad, "x": m, "y": m}``.
     """
-    flight, ref = _single("flight", flight), _single("ref", ref)
     if ref.dense is None:
         raise ValueError("ref must come from gh.reference (it needs dense output)")
     starts = [(flight.V0, ref.V0), (flight.theta0, ref.theta0), (flight.x0, ref.x0),
@@ -1168,19 +1338,25 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
 #    trimmed sailplane and touchdown.
 #: Sea-level air density of the International Standard Atmosphere [kg/m**3].
 RHO_SEA_LEVEL = 1.225
+#: What the refinement accepts for air density, wing area and a lift coefficient.
+RHO = number("kg/m**3", at_least=1e-6, at_most=1e3)
+WING_AREA = number("m**2", at_least=1e-6, at_most=1e6)
+TRIM = number("(dimensionless)", above=0.0, at_most=100.0)
 
 
+@accepts(coefficient=numbers_or_array("(dimensionless)", limit=1e3), rho=RHO,
+         wing_area=WING_AREA)
 def lumped(coefficient: Any, rho: float = RHO_SEA_LEVEL, wing_area: float = 10.0) -> Any:
     """A dimensionless lift or drag coefficient c [-, |c| <= 1e3] as the report's lumped one,
     ``1/2 rho S c`` [kg/m], for air density ``rho`` [kg/m**3, in [1e-6, 1e3]] and wing area S
     [m**2, in [1e-6, 1e6]].
     """
-    coefficient = _reals("coefficient", coefficient, "(dimensionless)", limit=1e3)
-    rho = _real("rho", rho, "kg/m**3", at_least=1e-6, at_most=1e3)
-    wing_area = _real("wing_area", wing_area, "m**2", at_least=1e-6, at_most=1e6)
     return 0.5 * rho * wing_area * np.asarray(coefficient, dtype=float)[()]
 
 
+@accepts(m=lambda name, m: Glider(m=m).m, g=lambda name, g: Glider(g=g).g,
+         CL_max=number("(dimensionless)", at_least=1e-6, at_most=100.0), rho=RHO,
+         wing_area=WING_AREA)
 def stall_speed(m: float, CL_max: float, g: float = 9.81, rho: float = RHO_SEA_LEVEL,
                 wing_area: float = 10.0) -> float:
     """The minimum flying speed [m/s]: where the lift at the highest lift coefficient
@@ -1190,11 +1366,7 @@ def stall_speed(m: float, CL_max: float, g: float = 9.81, rho: float = RHO_SEA_L
     air density ``rho`` [kg/m**3] and wing area S [m**2] as :func:`lumped`.  Slower, no trim
     holds the glider up: a real one is stalled or falling.
     """
-    glider = Glider(m=m, g=g)  # m and g within the glider's ranges
-    CL_max = _real("CL_max", CL_max, "(dimensionless)", at_least=1e-6, at_most=100.0)
-    rho = _real("rho", rho, "kg/m**3", at_least=1e-6, at_most=1e3)
-    wing_area = _real("wing_area", wing_area, "m**2", at_least=1e-6, at_most=1e6)
-    return math.sqrt(2 * glider.m * glider.g / (rho * wing_area * CL_max))
+    return math.sqrt(2 * m * g / (rho * wing_area * CL_max))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -1208,16 +1380,17 @@ class DragPolar:
     CD0: float
     e: float
     AR: float
+    _accepts: ClassVar[dict] = dict(CD0=number("", at_least=1e-9, at_most=10.0),
+                                    e=number("", at_least=1e-3, at_most=1.0),
+                                    AR=number("", at_least=1e-3, at_most=1e3))
 
     def __post_init__(self) -> None:
-        for name, low, high in (("CD0", 1e-9, 10.0), ("e", 1e-3, 1.0), ("AR", 1e-3, 1e3)):
-            object.__setattr__(self, name, _real(name, getattr(self, name), "", at_least=low,
-                                                 at_most=high))
+        _check_fields(self)
 
     @classmethod
+    @accepts(best_glide=number("", at_least=1.0, at_most=1e3))
     def with_best_glide(cls, best_glide: float, e: float, AR: float) -> DragPolar:
         """The polar with maximum L/D ``best_glide`` [-]: ``c_D0 = pi e AR / (4 best_glide**2)``."""
-        best_glide = _real("best_glide", best_glide, "", at_least=1.0, at_most=1e3)
         shape = cls(1.0, e, AR)  # e and AR checked
         CD0 = math.pi * shape.e * shape.AR / (4 * best_glide**2)
         if not 1e-9 <= CD0 <= 10.0:
@@ -1232,14 +1405,15 @@ class DragPolar:
         """``k = 1 / (pi e AR)`` [-]."""
         return 1.0 / (math.pi * self.e * self.AR)
 
+    @accepts(CL=numbers_or_array("(dimensionless)", limit=100.0))
     def CD(self, CL: Any) -> Any:
-        """Drag coefficient [-] at lift coefficient ``CL`` [-] (number or array)."""
-        CL = np.asarray(_reals("CL", CL, "(dimensionless)", limit=100.0))
-        return (self.CD0 + self.induced_factor * CL**2)[()]
+        """Drag coefficient [-] at lift coefficient ``CL`` [-, |CL| <= 100] (number or array)."""
+        return (self.CD0 + self.induced_factor * np.asarray(CL)**2)[()]
 
+    @accepts(CL=numbers_or_array("(dimensionless)", limit=100.0))
     def lift_to_drag(self, CL: Any) -> Any:
         """Lift-to-drag ratio ``CL / CD`` [-] at lift coefficient ``CL`` [-, |CL| <= 100]."""
-        return (np.asarray(_reals("CL", CL, "(dimensionless)", limit=100.0)) / self.CD(CL))[()]
+        return (np.asarray(CL) / self.CD(CL))[()]
 
     @property
     def CL_best_glide(self) -> float:
@@ -1276,38 +1450,36 @@ class Sailplane:
     g: float = 9.81
     rho: float = RHO_SEA_LEVEL
     wing_area: float = 10.0
+    _accepts: ClassVar[dict] = dict(polar=instance(DragPolar, "a gh.DragPolar"),
+                                    m=lambda name, m: Glider(m=m).m,  # the glider's ranges
+                                    g=lambda name, g: Glider(g=g).g, rho=RHO,
+                                    wing_area=WING_AREA)
 
     def __post_init__(self) -> None:
-        _kind("polar", self.polar, DragPolar, "a gh.DragPolar")
-        checked = Glider(m=self.m, g=self.g)  # m and g within the glider's ranges
-        for name, value in (("m", checked.m), ("g", checked.g),
-                            ("rho", _real("rho", self.rho, "kg/m**3", at_least=1e-6,
-                                          at_most=1e3)),
-                            ("wing_area", _real("wing_area", self.wing_area, "m**2",
-                                                at_least=1e-6, at_most=1e6))):
-            object.__setattr__(self, name, value)
+        _check_fields(self)
 
+    @accepts(CL=TRIM)
     def glider(self, CL: float) -> Any:
         """The report's glider at trim ``CL`` [-]: lumped CL and CD(CL) [kg/m]."""
-        CL = _real("CL", CL, "(dimensionless)", above=0.0, at_most=100.0)
         return Glider(m=self.m, g=self.g,
                       CD=float(lumped(self.polar.CD(CL), self.rho, self.wing_area)),
                       CL=float(lumped(CL, self.rho, self.wing_area)))
 
+    @accepts(CL=numbers_or_array("(dimensionless)", positive=True))
     def speed_polar(self, CL: Any) -> SpeedPolar:
         """Steady glides trim by trim (``CL`` [-], numbers): each is the model's
         :func:`equilibrium`, with sink rate ``-V_eq sin(theta_eq)``.
         """
-        trims = np.atleast_1d(_reals("CL", CL, "(dimensionless)", positive=True))
+        trims = np.atleast_1d(CL)
         gliders = [self.glider(float(c)) for c in trims]
         glides = [equilibrium(glider) for glider in gliders]  # (V_eq, theta_eq) of each trim
         return SpeedPolar(np.array([V for V, _ in glides]),
                           np.array([-V * math.sin(theta) for V, theta in glides]),
                           np.array([glider.lift_to_drag for glider in gliders]))
 
+    @accepts(V=number("m/s", above=0.0))
     def trim_for_speed(self, V: float) -> float:
         """The trim c_L [-] whose steady glide flies at airspeed ``V`` [m/s] (root finding)."""
-        V = _real("V", V, "m/s", above=0.0)
         low, high = 1e-4, 10.0
         fastest, slowest = self.speed_polar([low]).V[0], self.speed_polar([high]).V[0]
         if not slowest < V < fastest:
@@ -1325,13 +1497,12 @@ class Touchdown(NamedTuple):
     V: float
 
 
+@accepts(flight=_single, ground=number("m"))
 def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
     """The first crossing of the height ``ground`` [m] from above, interpolated (never the
     last sample): the root of y(t) on the reference's dense output, or linear between
     the two samples around it (exact for a straight glide).
     """
-    flight = _single("flight", flight)
-    ground = _real("ground", ground, "m")
     y = np.asarray(flight.y) - ground
     below = np.flatnonzero(y <= 0)
     if y[0] <= 0:
@@ -1358,478 +1529,20 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
                      between(np.asarray(flight.V)))
 
 
-# 9. The reproduction ledger: claims against our numbers, with computed verdicts.
-#: Where notebooks write what they make (figures, ledgers): the folder named by the
-#: environment variable GLIDER_BUILD (make sets it: build/report's own folder for
-#: make report, build/runs/... for runs), else build/lab/ beside this module, so that
-#: an interactive session never writes over the report's files.
-BUILD = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent / "build" / "lab")
-#: A verdict, given twice per claim: for ours by the report's method, and for the model
-#: (the converged solution).  "differs — explained" needs a computation that reproduces
-#: the printed value and says why; "differs — unexplained" lists what was ruled out.
-VERDICTS = ("reproduced", "differs — explained", "differs — unexplained", "report inconsistent",
-            "n/a")
-#: Where a claim's printed value comes from: the report itself, or published data on the real
-#: glider that the refined model (05) is compared with -- never a finding about the report.
-SOURCES = ("report", "published")
-#: The most significant digits of a printed value that a verdict compares: a double holds
-#: 15 to 17, so the 16th and later printed digits (MathCAD prints 20) cannot be reproduced.
-MAX_DIGITS = 15
-#: The most significant digits a table shows of ours: our last bits are round-off.
-SHOWN_DIGITS = 12
-#: The one precision rule of every verdict, printed above every reproduction table.
-PRECISION_RULE = (
-    "A printed value agrees when ours is within half a unit of its last printed digit "
-    "(50.83: ± 0.005), at most the 15th significant digit (all a double holds); an 'about N' "
-    "within half a unit of the last significant digit of N (about 900: ± 50); a bound "
-    "('<= 0.1') or a range ('36–38.5') as stated. Ours is shown to the digits the report "
-    "prints, at most 12 significant (our last bits are round-off).")
-#: Shown above every reproduction table: the verdict words and the precision rule, with the
-#: link to the conclusions (the book rewrites it to its own index page).
-HOW_TO_READ = (
-    "> **How to read this table.** Each row holds a printed value (*report*) and two of ours: "
-    "*ours* computes the claimed quantity the report's way (its method and step, where it has "
-    "one); *converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": "
-    "nothing to compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — "
-    "explained* (it does not, and the cause says why: a computation in this notebook that "
-    "reproduces the printed value, ending \"gives\" that value, or an artefact of the report's "
-    "method, which gives it); *differs — unexplained* (the note says "
-    "what was ruled out); *report inconsistent* (the report contradicts itself, so no value can "
-    "agree); *n/a* (nothing to compare: not the report's parameters, an input of ours, or "
-    "nothing printed). The signed number after \"differs\" is ours minus the printed value "
-    "(or beyond its range); \"open:\" marks a question the report leaves open.<br>\n"
-    "> **Agrees** means within half a unit of the last printed digit (50.83: ± 0.005; at most "
-    "15 significant digits, all a double holds); \"about N\" within half a unit of N's last "
-    "significant digit (about 900: ± 50); a bound or a range as stated.<br>\n"
-    "> Every finding of the study, sorted by where its printed value comes from: the "
-    "[conclusions](../build/report/index.html#conclusions) (`make report` writes them).")
-#: The display bundle's machine-readable rows (a vendor type: JupyterLab's JSON viewer
-#: would otherwise take the place of the table).
-LEDGER_MIME = "application/vnd.glider.ledger+json"
-_NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"
-
-
-class Agreement(NamedTuple):
-    """What a printed value asks of ours: ``low <= ours <= high`` [unit], the rule in words,
-    the printed value (None for a bound or range) and the decimals ours is shown with."""
-
-    low: float
-    high: float
-    rule: str
-    centre: float | None
-    decimals: int
-
-    def shown(self, value: float | None) -> str:
-        """``value`` to the printed decimals (three digits against a bound)."""
-        if value is None:
-            return "-"
-        return f"{value:.3g}" if self.low == -math.inf else f"{value:.{self.decimals}f}"
-
-
-def agreement(report: str) -> Agreement:
-    """The precision rule (:data:`PRECISION_RULE`) applied to a value as the report prints it:
-    ``"50.83"``, ``"about 900"``, ``"<= 0.1"`` or ``"36–38.5"``.
-    """
-    _kind("report", report, str, "the printed value as a string, e.g. '50.83'")
-    match = re.fullmatch(rf"(about |<= )?({_NUMBER})(?:–({_NUMBER}))?", report)
-    if match is None or (match[3] and match[1]):
-        raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
-                         f"range 'A–B'; got {report!r}")
-    kind, number, upper = match.groups()
-    if not all(math.isfinite(float(v)) for v in (number, upper) if v):
-        raise ValueError(f"report must print a number within a float's range; got {report!r}")
-    mantissa, _, exponent = number.lower().partition("e")
-    power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
-    significant = mantissa.lstrip("+-").replace(".", "").lstrip("0")
-    power += max(len(significant) - MAX_DIGITS, 0)  # digits a double cannot hold: not compared
-    decimals = max(-power, 0, *(len(upper.partition(".")[2]) for _ in [upper] if upper))
-    # Shown: at most SHOWN_DIGITS significant digits, so that round-off is never printed.
-    leading = math.floor(math.log10(abs(float(number)))) if float(number) else 0
-    decimals = min(decimals, max(SHOWN_DIGITS - 1 - leading, 0))
-    if upper or kind == "<= ":
-        low = float(number) if upper else -math.inf
-        return Agreement(low, float(upper or number), f"{'range' if upper else 'bound'} {report}",
-                         None, decimals)
-    digits = mantissa.lstrip("+-").partition(".")[0]
-    if kind and power >= 0 and digits.rstrip("0"):  # the trailing zeros of "about 900"
-        power += len(digits) - len(digits.rstrip("0"))
-    half = 0.5 * 10.0**power
-    slack = half * 1e-9  # keeps a difference of exactly half a unit inside
-    return Agreement(float(number) - half - slack, float(number) + half + slack,
-                     f"{kind or ''}± {half:g}", float(number), decimals)
-
-
-@dataclasses.dataclass
-class Claim:
-    """One claim and its two verdicts: ``id``, ``section``, ``claim``, ``unit``, the printed
-    ``report`` value, the ``rule`` it is held to, ``method`` (ours by the report's method) and
-    ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from :data:`VERDICTS`),
-    their ``cause``, a ``question`` the report leaves open, a ``note``, and the ``source`` of
-    the printed value (one of :data:`SOURCES`).
-    """
-
-    id: str
-    section: str
-    claim: str
-    unit: str
-    report: str | None
-    rule: str
-    method: float | None
-    converged: float | None
-    method_verdict: str
-    model_verdict: str
-    cause: str = ""
-    question: str = ""
-    note: str = ""
-    source: str = "report"
-
-    def __post_init__(self) -> None:
-        _kind("method_verdict", self.method_verdict, VERDICTS)
-        _kind("model_verdict", self.model_verdict, VERDICTS)
-        _kind("source", self.source, SOURCES)
-
-    def shown(self, value: float | None) -> str:
-        """``value`` [unit] to the digits the report prints ("-" when there is none)."""
-        if self.report:
-            return agreement(self.report).shown(value)
-        return "-" if value is None else f"{value:.6f}"
-
-    def verdict_text(self, which: str) -> str:
-        """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
-        ``"differs — explained (+165 m)"``: from the printed value, or beyond a bound or range."""
-        verdict, value = ((self.method_verdict, self.method) if which == "method"
-                          else (self.model_verdict, self.converged))
-        if not verdict.startswith("differs") or value is None or self.report is None:
-            return verdict
-        limits = agreement(self.report)
-        off = value - (limits.centre if limits.centre is not None
-                       else min(max(value, limits.low), limits.high))
-        return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
-
-    def remarks(self) -> str:
-        """The cause, the open question and the note, as the tables show them."""
-        return "; ".join(filter(None, (self.cause, self.question and f"open: {self.question}",
-                                       self.note)))
-
-
-#: The columns of every reproduction table, once: heading, and the cell of a claim.
-COLUMNS: tuple[tuple[str, Callable[[Claim], str]], ...] = (
-    ("id", lambda r: r.id), ("§", lambda r: r.section), ("claim", lambda r: r.claim),
-    ("unit", lambda r: r.unit), ("report", lambda r: r.report or "n/a"),
-    ("ours (report's method)", lambda r: r.shown(r.method)),
-    ("converged", lambda r: r.shown(r.converged)),
-    ("report's method", lambda r: r.verdict_text("method")),
-    ("model", lambda r: r.verdict_text("model")), ("cause and note", Claim.remarks),
-)
-
-
-class Ledger:
-    """The reproduction table of one notebook, shown and saved (``<BUILD>/ledger/<notebook>.json``).
-
-    ``parameters`` (the notebook's parameters cell, by name) are compared once with
-    ``report_parameters`` (the values the report used): when they differ, the report's
-    printed values do not apply and every claim gets "n/a".  ``method`` names the report's
-    method in the causes ("Euler at dt = 1/64 s").  Every verdict follows one rule,
-    :data:`PRECISION_RULE`.  Displayed, it is a table (markdown), a text and its rows as data
-    (:data:`LEDGER_MIME`).
-    """
-
-    def __init__(self, notebook: str, parameters: dict | None = None,
-                 report_parameters: dict | None = None,
-                 method: str = "the report's method") -> None:
-        self.notebook = _kind("notebook", notebook, _FILE_NAME, "a file name of letters, digits, "
-                              "'_', '-' and '.' (no '/' or leading '.')")
-        for name, values in (("parameters", parameters), ("report_parameters", report_parameters)):
-            _kind(name, values, dict | type(None), "a dict of values by parameter name")
-            for key, value in (values or {}).items():
-                _real(f"{name}[{key!r}]", value)
-        if (parameters is None) != (report_parameters is None) or (
-                parameters is not None and set(parameters) != set(report_parameters)):
-            raise ValueError(f"parameters and report_parameters must name the same values; got "
-                             f"{sorted(parameters or {})} and {sorted(report_parameters or {})}")
-        self.report_case = parameters == report_parameters
-        self.method = _kind("method", method, str, "a string")
-        self.rows: list[Claim] = []
-
-    def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
-            method: float | None, converged: float | None = None, *,
-            explained: tuple[float, str] | None = None,
-            model_explained: tuple[float, str] | None = None, ruled_out: str = "",
-            inconsistent: str = "", about_method: bool = False, given: str = "",
-            question: str = "", note: str = "", applies: bool | None = None,
-            source: str = "report") -> None:
-        """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
-
-        ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
-        when nothing is printed.  ``method``: ours by the report's method; ``converged``: the
-        model's converged value [unit].  ``explained=(value, cause)``: a computation that
-        reproduces the printed value and what it did differently; a difference it reproduces
-        is "differs — explained".  ``model_explained``: the same for the model's verdict, when
-        its cause is another.  ``ruled_out``: what was tried when it stays unexplained.
-        ``inconsistent``: where the report contradicts itself.  ``about_method``: a claim
-        about the method (a step size): the model verdict is "n/a".  ``given``: why the value
-        is an input of ours (both "n/a").  ``applies`` overrides the parameter comparison for
-        a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`.
-        """
-        texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
-                     ruled_out=ruled_out, inconsistent=inconsistent, question=question)
-        for name, text in (*texts.items(), ("source", source)):
-            _kind(name, text, SOURCES if name == "source" else str, "a string")
-        limits = None if report is None else agreement(report)
-        method, converged = (None if v is None else _real(name, v) for name, v in
-                             (("method", method), ("converged", converged)))
-        explained, model_explained = (_explanation(name, pair) for name, pair in
-                                      (("explained", explained),
-                                       ("model_explained", model_explained)))
-        _kind("about_method", about_method, bool, "True or False")
-        applies = self.report_case if applies is None else _kind(
-            "applies", applies, bool, "True, False or None")
-        verdicts, causes = _verdicts(limits, method, converged, applies, given, inconsistent,
-                                     about_method, explained, model_explained, ruled_out,
-                                     unit, self.method)
-        self.rows = [r for r in self.rows if r.id != id] + [Claim(
-            id, section, claim, unit, report if applies else None,
-            limits.rule if limits and applies else "", method, converged, *verdicts, causes,
-            question, note, source)]
-
-    def counts(self) -> dict[str, dict[str, int]]:
-        """Number of rows per verdict, for each of the two verdicts."""
-        return {which: {v: sum(getattr(r, f"{which}_verdict") == v for r in self.rows)
-                        for v in VERDICTS} for which in ("method", "model")}
-
-    def save(self) -> Path:
-        """Write the rows to ``build/ledger/<notebook>.json`` (strict JSON) and return the path."""
-        path = BUILD / "ledger" / f"{self.notebook}.json"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        text = json.dumps([dataclasses.asdict(r) for r in self.rows], indent=1,
-                          ensure_ascii=False, allow_nan=False)
-        path.write_text(text + "\n", encoding="utf-8")
-        return path
-
-    def table(self) -> list[dict[str, str]]:
-        """The rows as shown, by column heading, with the bare verdicts and the source."""
-        return [{**{heading: cell(r) for heading, cell in COLUMNS}, "method_verdict":
-                 r.method_verdict, "model_verdict": r.model_verdict, "source": r.source}
-                for r in self.rows]
-
-    def __repr__(self) -> str:
-        summary = "; ".join(f"{label}: " + ", ".join(f"{n} {v}" for v, n in counts.items() if n)
-                            for label, counts in zip(("report's method", "model"),
-                                                     self.counts().values(), strict=True))
-        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({summary})",
-                 f"Precision rule: {PRECISION_RULE}"]
-        for row in self.table():
-            cells = [row[heading] for heading, _ in COLUMNS]
-            lines += [" | ".join(cells[:-1])] + (["    " + cells[-1]] if cells[-1] else [])
-        return "\n".join(lines)
-
-    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
-        lines = [HOW_TO_READ, "", "| " + " | ".join(h for h, _ in COLUMNS) + " |",
-                 "|" + "---|" * len(COLUMNS)]
-        for row in self.table():
-            cells = [row[heading] for heading, _ in COLUMNS]
-            cells[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**"
-                          for v in cells[7:9]]
-            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-        return {"text/plain": repr(self), "text/markdown": "\n".join(lines),
-                LEDGER_MIME: self.table()}
-
-
-def _verdicts(limits: Agreement | None, method: float | None, converged: float | None,
-              applies: bool, given: str, inconsistent: str, about_method: bool,
-              explained: tuple | None, model_explained: tuple | None, ruled_out: str,
-              unit: str, method_name: str) -> tuple[list[str], str]:
-    """The two verdicts of a claim and their causes, by :data:`PRECISION_RULE`."""
-    if not applies:
-        return ["n/a", "n/a"], "the run does not use the report's parameters"
-    if limits is None or given:
-        return ["n/a", "n/a"], given or "nothing printed to compare with"
-    if inconsistent:
-        return ["report inconsistent"] * 2, inconsistent
-    method_agrees = method is not None and limits.low <= method <= limits.high
-    verdicts, causes = [], []
-    for value, is_model in ((method, False), (converged, True)):
-        reason = model_explained if is_model and model_explained else explained
-        if is_model and about_method:
-            verdict, cause = "n/a", "model: n/a, a claim about the method (its step)"
-        elif value is None:
-            verdict, cause = "n/a", ""
-        elif limits.low <= value <= limits.high:
-            verdict, cause = "reproduced", ""
-        elif is_model and method_agrees and not model_explained:  # the method's own artefact
-            verdict, cause = "differs — explained", (f"an artefact of {method_name}: that method "
-                                                     "gives the printed value, the converged "
-                                                     "solution does not")
-        elif reason is not None and limits.low <= reason[0] <= limits.high:
-            verdict = "differs — explained"
-            cause = f"{reason[1]}: gives {limits.shown(reason[0])} {unit}"
-        else:
-            tried = ("" if reason is None
-                     else f"tried {reason[1]} ({limits.shown(reason[0])} {unit}); ")
-            verdict, cause = "differs — unexplained", (f"unexplained; {tried}ruled out: "
-                                                       f"{ruled_out or 'nothing yet'}")
-        cause = f"model: {cause}" if is_model and model_explained and cause else cause
-        verdicts.append(verdict)
-        causes += [cause] if cause and cause not in causes else []
-    return verdicts, "; ".join(causes)
-
-
-def _explanation(name: str, pair: Any) -> tuple[float, str] | None:
-    """None, or a (value, cause) pair: a number and a string."""
-    if pair is None:
-        return None
-    _kind(name, pair, tuple, "a pair (value, cause)", test=lambda p: len(p) == 2)
-    return (_real(name, pair[0], "its value"),
-            _kind(name, pair[1], str, "(value, cause as a string)"))
-
-
-# 10. Plots, figures and explorers: plot helpers take ax=None and return the Axes.
-#: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
-BATCH_ENV = "GLIDER_BATCH"
-
-
-def _unattended() -> bool:
-    """True in unattended runs (BATCH_ENV set): no widgets, no progress bars."""
-    return os.environ.get(BATCH_ENV, "") not in ("", "0")
-
-
-def explore(function: Callable[..., None], **controls: Any) -> None:
-    """An ``ipywidgets.interact`` explorer, or, in unattended runs (``GLIDER_BATCH``
-    set), one call of ``function`` with its defaults: nbclient can deadlock on
-    widget messages (jupyter/nbclient#312).  ``controls`` go to ``interact``.
-    """
-    _kind("function", function, Callable, "a function that draws")
-    for name, control in controls.items():
-        _kind(name, control, tuple, "a slider (low, high) or (low, high, step)", test=lambda c: (
-            len(c) in (2, 3) and all(isinstance(v, numbers.Real) for v in c) and c[0] < c[1]))
-    try:
-        inspect.signature(function).bind()
-    except TypeError:
-        raise ValueError("function must give every argument a default (the figure drawn before "
-                         "the sliders move)") from None
-    if _unattended():
-        function()
-        names = ", ".join(controls)
-        print(f"Explorer (sliders for {names}): run this cell in JupyterLab to use it.")
-        return
-    import ipywidgets
-
-    ipywidgets.interact(function, **controls)
-
-
-def check(exercise: str, answer: Any, expected: float, unit: str = "", *, rel: float = 0.01,
-          hint: str = "") -> None:
-    """Say whether a reader's ``answer`` to ``exercise`` is right: within ``rel`` (relative)
-    of ``expected`` [unit], which the notebook computes from the model, never types in.
-
-    ``None`` is "not answered yet".  A wrong answer gets a hint: for the usual slips (the
-    sign, a factor of 2, degrees for radians) which one, else ``hint``.  ``rel`` in (0, 0.2]
-    keeps every slip outside the tolerance; ``expected`` must not be 0 (nothing is relative
-    to 0).
-    """
-    expected = _real("expected", expected, unit)
-    rel = _real("rel", rel, "", above=0.0, at_most=0.2)
-    slips = {"the sign": -expected, "a factor of 2": 2 * expected, "a factor of 1/2": expected / 2}
-    if unit == "rad":
-        slips["the unit: that is degrees, the answer is in radians"] = math.degrees(expected)
-
-    def near(value: float) -> bool:
-        return abs(value - expected) <= rel * abs(expected)
-
-    if expected == 0:
-        raise ValueError(f"exercise {exercise}: expected must not be 0 (rel is relative to it)")
-    if answer is None:
-        print(f"Exercise {exercise}: not answered yet -- write your answer above, then run both "
-              "cells.")
-        return
-    try:
-        value = _real("answer", answer, unit)
-    except ValueError:  # a reader's slip, answered like any other
-        print(f"Exercise {exercise}: not yet -- the answer must be a finite number, without "
-              f"quotes; got {_describe(answer)}.")
-        return
-    slip = next((name for name, wrong in slips.items()
-                 if abs(value - wrong) <= rel * abs(wrong)), None)
-    if near(value):
-        print(f"Exercise {exercise}: right ({f'{value:.4g} {unit}'.rstrip()}, within "
-              f"{100 * rel:g} % of the model).")
-    elif slip:
-        print(f"Exercise {exercise}: not yet -- check {slip}.")
-    else:
-        print(f"Exercise {exercise}: not yet -- {hint or 'go through the steps above again.'}")
-
-
-def printed(value: float, spec: str, below: float, unit: str = "") -> str:
-    """``value`` formatted with ``spec``, or ``"< below unit"`` when it is below ``below``.
-
-    Round-off differs between CPUs and stored outputs are compared as text: a
-    quantity that is zero up to rounding is printed as a bound, never as digits.
-    """
-    value = _real("value", value)
-    spec = _kind("spec", spec, str, "a format spec for a number, such as '.2f'")
-    unit = _kind("unit", unit, str, "a string")
-    below = _real("below", below, unit, above=0.0)
-    try:
-        text = f"< {below:g}" if abs(value) < below else format(value, spec)
-    except ValueError:
-        raise ValueError(f"spec must be a format spec for a number, such as '.2f'; got "
-                         f"{spec!r}") from None
-    return f"{text} {unit}".rstrip()
-
-
-def save_figure(fig: plt.Figure, name: str) -> None:
-    """Save ``fig`` as ``<BUILD>/figures/<name>.png``."""
-    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
-    name = _kind("name", name, _FILE_NAME, "a file name of letters, digits, '_', '-' and '.' "
-                 "(no '/' or leading '.')")
-    path = BUILD / "figures" / f"{name}.png"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-
-
+# 9. Plots: plot helpers take ax=None and return the Axes.
 #: Axis label (quantity and unit) of every state variable and of time.
 LABELS = {"t": "time t (s)", "V": "speed V (m/s)", "theta": "flight-path angle θ (rad)",
           "x": "horizontal distance x (m)", "y": "height y (m)"}
 
 
-def describe_figure(fig: plt.Figure) -> str:
-    """What a figure shows, in words: its titles (numbers included), else its axis labels.
-
-    A notebook shows this as the figure's plain text and the report as its alt text.
-    """
-    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
-    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
-    if not titles:
-        titles = [f"{ax.get_ylabel()} against {ax.get_xlabel()}" for ax in fig.axes
-                  if ax.get_xlabel() and ax.get_ylabel()]
-    return "; ".join(dict.fromkeys(filter(None, (fig.get_suptitle(), *titles)))) or "a figure"
-
-
-def use_style() -> None:
-    """The figure style of every notebook (one place for rcParams) and how results display.
-
-    Figures are drawn at twice the pixel density (sharp on high-density screens, the same
-    size on the page) with :func:`describe_figure` as their plain text; sympy results as
-    LaTeX (typeset by MathJax) beside a readable plain-text form.
-    """
-    sp.init_printing(use_unicode=True, use_latex="mathjax")
-    plt.rcParams.update({"figure.figsize": (7.0, 4.0), "figure.dpi": 100, "axes.grid": True,
-                         "grid.alpha": 0.3, "legend.frameon": False, "savefig.bbox": "tight"})
-    from IPython import get_ipython
-
-    shell = get_ipython()
-    if shell is not None:
-        from matplotlib_inline.backend_inline import set_matplotlib_formats
-
-        set_matplotlib_formats("retina")
-        shell.display_formatter.formatters["text/plain"].for_type(
-            plt.Figure, lambda fig, printer, cycle: printer.text(describe_figure(fig)))
+FLIGHT = instance(Flight, "a gh.Flight")
+AXES = optional(instance(plt.Axes, "a matplotlib Axes"))
 
 
 def _plot(ax: plt.Axes | None, *data: Any, **style: Any) -> plt.Axes:
     """``ax.plot`` on ``ax`` (a new figure when None), matplotlib's complaints about a style
     keyword as a ValueError."""
-    ax = plt.subplots()[1] if ax is None else _kind("ax", ax, plt.Axes, "a matplotlib Axes")
+    ax = plt.subplots()[1] if ax is None else ax
     try:
         ax.plot(*data, **style)
     except (AttributeError, TypeError, ValueError) as error:
@@ -1837,33 +1550,32 @@ def _plot(ax: plt.Axes | None, *data: Any, **style: Any) -> plt.Axes:
     return ax
 
 
+@accepts(flight=FLIGHT, quantity=one_of("V", "theta", "x", "y"), ax=AXES)
 def plot_time_series(flight: Flight, quantity: str = "V", ax: plt.Axes | None = None,
                      **style: Any) -> plt.Axes:
     """Plot ``quantity`` ("V", "theta", "x" or "y") of a flight or batch against time
     on ``ax`` (a new figure when None); ``style`` goes to ``Axes.plot``.  Returns the Axes.
     """
-    _kind("flight", flight, Flight, "a gh.Flight")
-    quantity = _kind("quantity", quantity, ("V", "theta", "x", "y"))
     ax = _plot(ax, flight.t, getattr(flight, quantity), **style)
     ax.set(xlabel=LABELS["t"], ylabel=LABELS[quantity])
     return ax
 
 
+@accepts(flight=FLIGHT, ax=AXES)
 def plot_trajectory(flight: Flight, ax: plt.Axes | None = None, **style: Any) -> plt.Axes:
     """Plot height y [m] against distance x [m] of a flight or batch; as
     :func:`plot_time_series`."""
-    _kind("flight", flight, Flight, "a gh.Flight")
     ax = _plot(ax, flight.x, flight.y, **style)
     ax.set(xlabel=LABELS["x"], ylabel=LABELS["y"])
     return ax
 
 
+@accepts(ax=instance(plt.Axes, "a matplotlib Axes"))
 def mark_vertical_exaggeration(ax: plt.Axes) -> float:
     """Write on a trajectory plot how much its vertical scale is stretched against the
     horizontal one (metres per inch across over metres per inch up), and return it [-].
     Call it once the limits are final.
     """
-    ax = _kind("ax", ax, plt.Axes, "a matplotlib Axes")
     width, height = ax.figure.get_size_inches() * ax.get_position().size
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     factor = (abs(x1 - x0) / width) / (abs(y1 - y0) / height)
@@ -1872,17 +1584,15 @@ def mark_vertical_exaggeration(ax: plt.Axes) -> float:
     return factor
 
 
+@accepts(flight=FLIGHT, ax=AXES, wrap=TRUE_OR_FALSE)
 def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
                **style: Any) -> plt.Axes:
     """Plot theta [rad] against V [m/s]; ``wrap`` folds theta into (-pi, pi], breaking the
     line where it jumps.  As :func:`plot_time_series`.
     """
-    _kind("flight", flight, Flight, "a gh.Flight")
-    _kind("wrap", wrap, bool, "True or False")
     theta, V = np.ma.asarray(flight.theta), np.ma.asarray(flight.V)
     if wrap:
-        wrapped = np.ma.MaskedArray(np.pi - np.mod(np.pi - np.ma.getdata(theta), 2 * np.pi),
-                                    mask=np.ma.getmask(theta))
+        wrapped = np.ma.MaskedArray(_wrapped(np.ma.getdata(theta)), mask=np.ma.getmask(theta))
         jump = np.zeros(wrapped.shape, dtype=bool)
         jump[1:] = np.abs(np.diff(np.ma.getdata(wrapped), axis=0)) > np.pi
         theta, V = np.ma.masked_where(jump, wrapped), np.ma.masked_where(jump, V)
@@ -1891,20 +1601,24 @@ def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
     return ax
 
 
+@accepts(glider=GLIDER, V_range=numbers_or_array("m/s", positive=True, pair=True, limit=1e6),
+         theta_range=numbers_or_array("rad", pair=True, limit=1e9), ax=AXES,
+         resolution=number("points", at_least=2, at_most=2000, whole=True), y=number("m"))
 def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0),
                          theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
-                         ax: plt.Axes | None = None, resolution: int = 200) -> plt.Axes:
-    """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s] x ``theta_range`` [rad]: shading
-    for the four sign pairs, dV/dt = 0 solid, dtheta/dt = 0 dashed, arrows for the
-    direction (not to scale), a star at the steady glide.  Returns the Axes.
+                         ax: plt.Axes | None = None, resolution: int = 200,
+                         y: float = 0.0) -> plt.Axes:
+    """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s, within (0, 1e6]] x ``theta_range``
+    [rad] at height ``y`` [m]: shading for the four sign pairs, dV/dt = 0 solid,
+    dtheta/dt = 0 dashed, arrows for the direction (not to scale), a star at the steady
+    glide.  Returns the Axes.
     """
-    _kind("glider", glider, _GliderBehaviour, "a gh.Glider")
-    V_range = _reals("V_range", V_range, "m/s", positive=True, pair=True)
-    theta_range = _reals("theta_range", theta_range, "rad", pair=True)
-    resolution = int(_real("resolution", resolution, "points", at_least=2, at_most=2000))
-    ax = plt.subplots()[1] if ax is None else _kind("ax", ax, plt.Axes, "a matplotlib Axes")
+    ax, resolution = plt.subplots()[1] if ax is None else ax, int(resolution)
     VV, TT = np.meshgrid(np.linspace(*V_range, resolution), np.linspace(*theta_range, resolution))
-    dV, dtheta, _, _ = rhs(glider, VV, TT)
+    try:
+        dV, dtheta, _, _ = rhs(glider, VV, TT, y)
+    except ValueError as error:  # named by the caller's argument, not the grid's
+        raise ValueError(f"V_range = {V_range} m/s: {error}") from None
     colours = ["#f4cccc", "#fce5cd", "#cfe2f3", "#d9ead3"]
     ax.contourf(VV, TT, 2 * (dV > 0) + (dtheta > 0), levels=[-0.5, 0.5, 1.5, 2.5, 3.5],
                 colors=colours)
@@ -1916,7 +1630,7 @@ def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0
     every = (slice(None, None, step),) * 2
     ax.quiver(VV[every], TT[every], (dV / span[0] / scale)[every],
               (dtheta / span[1] / scale)[every], angles="xy", color="0.3", width=0.003)
-    V_eq, theta_eq = equilibrium(glider)
+    V_eq, theta_eq = equilibrium(glider, y)
     if V_range[0] <= V_eq <= V_range[1] and theta_range[0] <= theta_eq <= theta_range[1]:
         ax.plot([V_eq], [theta_eq], "k*", markersize=12)
     labels = ["V falls, θ falls", "V falls, θ rises", "V rises, θ falls", "V rises, θ rises"]
@@ -1926,6 +1640,9 @@ def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0
     return ax
 
 
+@accepts(method=one_of(*METHODS), ax=AXES,
+         re_range=numbers_or_array("(dimensionless)", pair=True, limit=1e60),
+         im_range=numbers_or_array("(dimensionless)", pair=True, limit=1e60))
 def plot_stability_region(method: str, ax: plt.Axes | None = None,
                           re_range: tuple[float, float] = (-3.2, 1.0),
                           im_range: tuple[float, float] = (-3.2, 3.2), **style: Any) -> plt.Axes:
@@ -1934,10 +1651,7 @@ def plot_stability_region(method: str, ax: plt.Axes | None = None,
     ``im_range``, its boundary drawn; ``style`` goes to the shading (``contourf``).
     Returns the Axes.
     """
-    method = _kind("method", method, METHODS)
-    re_range = _reals("re_range", re_range, "(dimensionless)", pair=True)
-    im_range = _reals("im_range", im_range, "(dimensionless)", pair=True)
-    ax = plt.subplots()[1] if ax is None else _kind("ax", ax, plt.Axes, "a matplotlib Axes")
+    ax = plt.subplots()[1] if ax is None else ax
     re, im = np.meshgrid(np.linspace(*re_range, 400), np.linspace(*im_range, 400))
     size = np.abs(amplification_factor(method, re + 1j * im))
     ax.contourf(re, im, size, levels=[0.0, 1.0], **{"colors": ["#cfe2f3"], **style})
@@ -1948,8 +1662,8 @@ def plot_stability_region(method: str, ax: plt.Axes | None = None,
     return ax
 
 
-# 11. The input checks: every bad value a ValueError naming the parameter and its range.
-_FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")  # a file stem that stays put
+# 10. The input checks: every bad value a ValueError naming the parameter and its range.
+_NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"  # a number as a caller might type it
 
 
 def _describe(value: Any) -> str:
@@ -2013,6 +1727,8 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
     bounded = limit < math.inf
     if bounded:
         rule = f"{f'in (0, {limit:g}]' if positive else f'in [{-limit:g}, {limit:g}]'} {unit}"
+    if isinstance(value, np.ndarray) and value.ndim == 0:  # a 0-d array is a number
+        value = value[()]
     if not isinstance(value, np.ndarray | list | tuple):
         low = {"above": 0.0} if positive else {"at_least": -limit} if bounded else {}
         return _real(name, value, unit, **low, at_most=limit if bounded else None)
@@ -2051,36 +1767,28 @@ def _kind(name: str, value: Any, kind: Any, what: str = "", *,
     return value
 
 
-def _checked_step(step: Callable[..., tuple]) -> Callable[..., tuple]:
-    """The public ``euler_step``/``rk4_step``: arguments checked, then the step of section 3
-    (the flights call those through ``STEPS``, unchecked)."""
-    @functools.wraps(step)
-    def checked(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
-        _kind("f", f, Callable, "the slope function f(V, theta, x, y)")
-        _kind("state", state, tuple | list, "(V, theta, x, y)", test=lambda s: len(s) == 4)
-        state = tuple(_real(f"state[{k}]", v, unit, above=0.0 if k == 0 else None)
-                      for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"),
-                                                        strict=True)))
-        return step(f, state, _real("dt", dt, "s", above=0.0))
-    return checked
+def _complex_numbers(name: str, value: Any, limit: float, what: str = "") -> Any:
+    """A finite complex number (any kind of number), or a non-empty array of them, none
+    larger than ``limit`` in size."""
+    values = None
+    if isinstance(value, numbers.Number) and not isinstance(value, bool | np.bool_):
+        try:
+            values = np.asarray(complex(value))
+        except (OverflowError, TypeError, ValueError):  # beyond a double, or not a number
+            values = None
+    elif isinstance(value, np.ndarray | list | tuple):
+        try:
+            values = np.asarray(value, dtype=complex)
+        except (OverflowError, TypeError, ValueError):
+            values = None
+    if values is None or values.size == 0 or not (np.abs(values) <= limit).all():
+        bound = f" with |{name}| <= {limit:g}" if math.isfinite(limit) else ""
+        what = what or "a finite complex number, or a non-empty array of them"
+        raise ValueError(f"{name} must be {what}{bound}; got {_describe(value)}")
+    return values[()]
 
 
-euler_step, rk4_step = _checked_step(euler_step), _checked_step(rk4_step)
-
-
-def _starts(V0: Any, theta0: Any, x0: Any, y0: Any) -> tuple:
-    """The start of :func:`simulate`: four floats, or four float arrays of one length."""
-    starts = [np.asarray(_reals(name, value, unit, positive=name == "V0"), dtype=float) for
-              name, value, unit in (("V0", V0, "m/s"), ("theta0", theta0, "rad"),
-                                    ("x0", x0, "m"), ("y0", y0, "m"))]
-    for name, start in zip(("V0", "theta0", "x0", "y0"), starts, strict=True):
-        if start.ndim > 1:
-            raise ValueError(f"{name} must be a number or a 1-D array; got shape {start.shape}")
-    try:
-        starts = np.broadcast_arrays(*starts)
-    except ValueError:
-        raise ValueError("V0, theta0, x0 and y0 must be numbers or 1-D arrays of equal length; "
-                         f"got lengths {[np.size(a) for a in starts]}") from None
-    if starts[0].ndim == 1:
-        return tuple(a.copy() for a in starts)
-    return tuple(float(a) for a in starts)
+def _check_fields(obj: Any) -> None:
+    """Each field of a frozen dataclass through the check its class declares (``_accepts``)."""
+    for name, check in obj._accepts.items():
+        object.__setattr__(obj, name, check(name, getattr(obj, name)))

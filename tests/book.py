@@ -22,7 +22,7 @@ import nbformat
 from nbcheck import ledger_verdicts, verdict_changes
 from nbrun import BUILD, NOTEBOOKS, ROOT, run_all
 
-import glider_helpers as gh
+import reproduction as rp
 
 SUMMARY = (
     "The 2017 MathMod (TU Delft) report <em>Investigation of Gliders Trajectory</em> models a "
@@ -286,7 +286,7 @@ def relative_difference(row: dict) -> str:
     value = row["converged"] if row["converged"] is not None else row["method"]
     if value is None or not row.get("report"):
         return ""
-    limits = gh.agreement(row["report"])
+    limits = rp.agreement(row["report"])
     if limits.centre is None and limits.low <= value <= limits.high:
         return f"within {row['report']}"
     reference = (limits.centre if limits.centre is not None
@@ -294,11 +294,11 @@ def relative_difference(row: dict) -> str:
     return f"{value / reference - 1:+.1%} from {row['report']} {row['unit']}"
 
 
-#: The columns of gh.COLUMNS that hold a verdict, and which one.
+#: The columns of rp.COLUMNS that hold a verdict, and which one.
 VERDICT_COLUMNS = {"report's method": "method", "model": "model"}
 
 
-def _verdict_cell(claim: gh.Claim, which: str) -> str:
+def _verdict_cell(claim: rp.Claim, which: str) -> str:
     verdict = getattr(claim, f"{which}_verdict")
     css = verdict.replace(" — ", "-").replace(" ", "-").replace("/", "-")
     return f'<td class="{css}">{html.escape(claim.verdict_text(which))}</td>'
@@ -310,7 +310,7 @@ def write_index(build: Path) -> None:
     chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
     all_rows = [(name, row) for name, rows in chapters for row in rows]
     counts = {which: {v: sum(row[f"{which}_verdict"] == v for _, row in all_rows)
-                      for v in gh.VERDICTS} for which in ("method", "model")}
+                      for v in rp.VERDICTS} for which in ("method", "model")}
     out = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
@@ -353,7 +353,7 @@ def write_index(build: Path) -> None:
                 "</li>" for name, row in unsorted]
         out.append("</ul>")
     out += ['<h2 id="ledger">Reproduction ledger</h2>',
-            f'<p class="rule">Precision rule: {html.escape(gh.PRECISION_RULE)}</p>']
+            f'<p class="rule">Precision rule: {html.escape(rp.PRECISION_RULE)}</p>']
     for which, label in (("method", "report's method"), ("model", "model (converged)")):
         out += [f'<p class="counts"><span>{html.escape(label)}:</span>']
         out += [f"<span>{n} {html.escape(v)}</span>" for v, n in counts[which].items()]
@@ -361,10 +361,10 @@ def write_index(build: Path) -> None:
     for name, rows in chapters:
         title = chapter_title(NOTEBOOKS / f"{name}.ipynb")
         out += [f'<h3><a href="{name}.html">{html.escape(title)}</a></h3>', "<table><tr>"]
-        out += [f"<th>{html.escape(heading)}</th>" for heading, _ in gh.COLUMNS] + ["</tr>"]
+        out += [f"<th>{html.escape(heading)}</th>" for heading, _ in rp.COLUMNS] + ["</tr>"]
         for row in rows:
-            claim = gh.Claim(**row)
-            cells = [(heading, cell(claim)) for heading, cell in gh.COLUMNS]
+            claim = rp.Claim(**row)
+            cells = [(heading, cell(claim)) for heading, cell in rp.COLUMNS]
             out.append(f'<tr id="{name}-{claim.id}">' + "".join(
                 _verdict_cell(claim, VERDICT_COLUMNS[heading]) if heading in VERDICT_COLUMNS
                 else f"<td>{html.escape(text)}</td>" for heading, text in cells) + "</tr>")
@@ -383,7 +383,7 @@ def write_index(build: Path) -> None:
     report.mkdir(parents=True, exist_ok=True)
     (report / "index.html").write_text("\n".join(out) + "\n", encoding="utf-8")
     with (build / "ledger.csv").open("w", newline="", encoding="utf-8") as handle:
-        fields = ["notebook", *(field.name for field in dataclasses.fields(gh.Claim))]
+        fields = ["notebook", *(field.name for field in dataclasses.fields(rp.Claim))]
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
         for name, row in all_rows:

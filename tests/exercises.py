@@ -23,9 +23,9 @@ SLIPS = {"the sign": "-({})", "a factor of 2": "2 * ({})", "a factor of 1/2": "(
 
 
 def check_call(source: str) -> ast.Call:
-    """The gh.check call of a check cell."""
+    """The course.check call of a check cell."""
     return next(node for node in ast.walk(ast.parse(source))
-                if isinstance(node, ast.Call) and ast.unparse(node.func) == "gh.check")
+                if isinstance(node, ast.Call) and ast.unparse(node.func) == "course.check")
 
 
 def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -43,7 +43,7 @@ def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
                 continue
             segment = ast.get_source_segment(cell.source, call.args[1])
             # The slipped answer replaces the answer in the check call only.
-            start = cell.source.index(segment, cell.source.index("gh.check("))
+            start = cell.source.index(segment, cell.source.index("course.check("))
             source = (cell.source[:start] + wrong.format(answer)
                       + cell.source[start + len(segment):])
             cells.append(nbformat.v4.new_code_cell(f"# slip: {slip}\n{source}",

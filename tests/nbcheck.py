@@ -2,8 +2,9 @@
 not collect this file): nbval over their stored outputs, the round-off probe, and the review
 of their verdicts against ``tests/expected_verdicts.json``.
 
-The round-off probe re-executes the notebooks with g scaled by 1 + 2**-48 in the
-helper (GLIDER_ROUNDOFF_PROBE) and numpy's dispatched SIMD code paths switched off
+The round-off probe re-executes the notebooks with g scaled by 1 + 2**-48 (by its own kernel
+start-up, ``roundoff_probe.py``, in an IPython profile of its own) and numpy's dispatched
+SIMD code paths switched off
 (NPY_DISABLE_CPU_FEATURES), and requires every stored output to come out the same:
 a printed number that moves is round-off, and would differ on another CPU.
 """
@@ -21,7 +22,7 @@ from pathlib import Path
 import nbformat
 from nbrun import BUILD, EXPECTED_VERDICTS, ROOT
 
-import glider_helpers as gh
+import reproduction as rp
 
 
 def simd_features_to_disable() -> str:
@@ -32,8 +33,13 @@ def simd_features_to_disable() -> str:
 
 
 def probe_environment() -> dict[str, str]:
-    """The environment of the round-off probe: last bits of the arithmetic moved."""
-    return {"GLIDER_ROUNDOFF_PROBE": "1", "NPY_DISABLE_CPU_FEATURES": simd_features_to_disable()}
+    """The environment of the round-off probe: last bits of the arithmetic moved (its kernels
+    start with ``roundoff_probe.py``, from a profile of their own)."""
+    profile = BUILD / "probe-ipython"
+    startup = profile / "profile_default" / "startup"
+    startup.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(Path(__file__).with_name("roundoff_probe.py"), startup / "00-roundoff-probe.py")
+    return {"IPYTHONDIR": str(profile), "NPY_DISABLE_CPU_FEATURES": simd_features_to_disable()}
 
 
 def nbval_build(probe: bool) -> Path:
@@ -62,7 +68,8 @@ def command_nbval(words: list[str]) -> int:
     probe = "--probe" in words
     paths = [w for w in words if w != "--probe"]
     if probe:
-        print(f"round-off probe: {shlex.join(f'{k}={v}' for k, v in probe_environment().items())}")
+        print("round-off probe: every notebook again with g scaled by 1 + 2**-48 and numpy's SIMD "
+              f"paths off ({shlex.join(f'{k}={v}' for k, v in probe_environment().items())})")
     build = nbval_build(probe)
     shutil.rmtree(build / "ledger", ignore_errors=True)
     if nbval(paths, probe=probe).returncode:
@@ -83,8 +90,8 @@ def stored_verdicts(notebook: Path) -> dict[str, str]:
     """Claim id -> "method / model" verdicts, from the rows the reproduction table stored in
     a notebook's last cell publishes as data (never from its text)."""
     cells = [c for c in nbformat.read(notebook, as_version=4).cells if c.cell_type == "code"]
-    rows = next(o["data"][gh.LEDGER_MIME] for o in cells[-1].outputs
-                if gh.LEDGER_MIME in o.get("data", {}))
+    rows = next(o["data"][rp.LEDGER_MIME] for o in cells[-1].outputs
+                if rp.LEDGER_MIME in o.get("data", {}))
     return {row["id"]: _pair(row["method_verdict"], row["model_verdict"]) for row in rows}
 
 

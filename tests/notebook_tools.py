@@ -17,6 +17,10 @@ the reviewed verdicts), ``book`` (the pages, the index, the page check) and ``ex
 from __future__ import annotations
 
 import sys
+from pathlib import Path
+
+# The chapters' own modules (reproduction, course) sit beside them in notebooks/.
+sys.path.insert(1, str(Path(__file__).resolve().parent.parent / "notebooks"))
 
 import book
 import exercises

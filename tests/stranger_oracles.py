@@ -15,7 +15,9 @@ import sympy as sp  # noqa: F401 - the cases (code in strings) call it by name
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+import course  # noqa: F401 - the cases call it by name
 import glider_helpers as gh
+import reproduction as rp  # noqa: F401 - the cases call it by name
 
 mp.mp.dps = 40
 G = gh.Glider()

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import glider_helpers as gh
+import reproduction as rp
 
 
 def test_parabola_refinement_finds_the_vertex_of_a_parabola():
@@ -109,10 +110,10 @@ def test_a_figure_is_described_by_its_titles_with_their_numbers():
     fig.suptitle("Figure 9.9: two views")
     for ax in (left, right):  # a title repeated on two panels is said once
         ax.set_title(f"V_eq = {50.8343:.2f} m/s")
-    assert gh.describe_figure(fig) == "Figure 9.9: two views; V_eq = 50.83 m/s"
+    assert rp.describe_figure(fig) == "Figure 9.9: two views; V_eq = 50.83 m/s"
     plain, ax = plt.subplots()
     ax.set(xlabel="time t (s)", ylabel="speed V (m/s)")
-    assert gh.describe_figure(plain) == "speed V (m/s) against time t (s)"
+    assert rp.describe_figure(plain) == "speed V (m/s) against time t (s)"
     plt.close("all")
     with pytest.raises(ValueError, match="fig must be a matplotlib Figure"):
-        gh.describe_figure("Figure 1")
+        rp.describe_figure("Figure 1")

@@ -12,7 +12,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import course
 import glider_helpers as gh
+import reproduction as rp
 
 G = gh.Glider()
 POLAR = gh.DragPolar.with_best_glide(37.0, e=0.9, AR=22.5)
@@ -24,7 +26,7 @@ BATCH = gh.simulate(G, np.array([30.0, 20.0]), np.array([-0.1, 0.1]), 5.0, 0.25)
 
 def ledger_add(**changes):
     arguments = dict(id="a", section="1", claim="c", unit="m", report="1.0", method=1.0)
-    ledger = gh.Ledger("t")
+    ledger = rp.Ledger("t")
     ledger.add(**{**arguments, **changes})
     return ledger.rows[-1]
 
@@ -118,9 +120,9 @@ BAD_INPUTS = [
     ("coefficient", lambda: gh.lumped(math.nan)),
     ("rho", lambda: gh.lumped(1.0, rho=0.0)),
     ("wing_area", lambda: gh.lumped(1.0, wing_area=math.inf)),
-    ("notebook", lambda: gh.Ledger("../../x")),
-    ("notebook", lambda: gh.Ledger("")),
-    ("notebook", lambda: gh.Ledger(None)),
+    ("notebook", lambda: rp.Ledger("../../x")),
+    ("notebook", lambda: rp.Ledger("")),
+    ("notebook", lambda: rp.Ledger(None)),
     ("report", lambda: ledger_add(report=1.0)),
     ("report", lambda: ledger_add(report="roughly 100")),
     ("report", lambda: ledger_add(report="nan")),
@@ -136,12 +138,12 @@ BAD_INPUTS = [
     ("id", lambda: ledger_add(id=3)),
     ("note", lambda: ledger_add(note=None)),
     ("applies", lambda: ledger_add(applies="yes")),
-    ("method", lambda: gh.Ledger("t", method=None)),
-    ("method_verdict", lambda: gh.Claim("a", "1", "c", "m", None, "", None, None, "fine", "n/a")),
-    ("model_verdict", lambda: gh.Claim("a", "1", "c", "m", None, "", None, None, "n/a", "differs")),
-    ("function", lambda: gh.explore(None)),
-    ("fig", lambda: gh.save_figure(None, "x")),
-    ("name", lambda: gh.save_figure(plt.figure(), "../x")),
+    ("method", lambda: rp.Ledger("t", method=None)),
+    ("method_verdict", lambda: rp.Claim("a", "1", "c", "m", None, "", None, None, "fine", "n/a")),
+    ("model_verdict", lambda: rp.Claim("a", "1", "c", "m", None, "", None, None, "n/a", "differs")),
+    ("function", lambda: course.explore(None)),
+    ("fig", lambda: rp.save_figure(None, "x")),
+    ("name", lambda: rp.save_figure(plt.figure(), "../x")),
     ("quantity", lambda: gh.plot_time_series(FLIGHT, "speed")),
     ("flight", lambda: gh.plot_trajectory(None)),
     ("ax", lambda: gh.plot_phase(FLIGHT, ax="here")),
@@ -203,8 +205,8 @@ def test_overflow_is_diverged_identically_alone_and_in_a_batch(method, V0):
 
 
 def test_ledger_writes_strict_json_inside_the_build_folder(tmp_path, monkeypatch):
-    monkeypatch.setattr(gh, "BUILD", tmp_path)
-    ledger = gh.Ledger("99_test")
+    monkeypatch.setattr(rp, "BUILD", tmp_path)
+    ledger = rp.Ledger("99_test")
     ledger.add("a", "1", "claim", "m", "2.50", 2.5, 2.49)
     path = ledger.save()
     assert path.parent == tmp_path / "ledger"

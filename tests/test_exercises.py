@@ -13,7 +13,7 @@ import nbformat
 import pytest
 from bs4 import BeautifulSoup
 
-import glider_helpers as gh
+import course
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -37,9 +37,9 @@ def chapter_exercises(path):
             for i, cell in enumerate(cells) if "exercise" in tags(cell)]
 
 
-# gh.check: what a reader sees for an answer.
+# course.check: what a reader sees for an answer.
 def checked(capsys, *args, **kwargs):
-    gh.check(*args, **kwargs)
+    course.check(*args, **kwargs)
     return capsys.readouterr().out
 
 
@@ -70,10 +70,10 @@ def test_another_wrong_answer_gets_the_hint(capsys):
 
 def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
     with pytest.raises(ValueError, match="expected must not be 0"):
-        gh.check("9.4", None, 0.0, "")
+        course.check("9.4", None, 0.0, "")
     # Beyond 20 % a factor of 2 or 1/2 could come close; no exercise needs that much.
     with pytest.raises(ValueError, match=r"rel .*0\.2"):
-        gh.check("9.4", None, 1.0, "", rel=0.5)
+        course.check("9.4", None, 1.0, "", rel=0.5)
 
 
 @pytest.mark.parametrize("answer", ["25.8", float("nan"), [25.8]])
@@ -208,12 +208,12 @@ def test_the_first_use_finder_sees_past_headings_code_maths_and_other_links():
 
 def test_make_exercises_checks_each_answer_with_its_usual_slips():
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
-        'glider = gh.Glider(m=m, g=g)\ngh.check("9.1", my_angle, gh.equilibrium(glider)[1], '
+        'glider = gh.Glider(m=m, g=g)\ncourse.check("9.1", my_angle, gh.equilibrium(glider)[1], '
         '"rad", rel=0.01)', metadata={"tags": ["check"]})])
     copies = [c.source for c in exercises.with_slips(nb).cells[1:]]
     assert [c.split("\n")[0] for c in copies] == [
         "# slip: the sign", "# slip: a factor of 2", "# slip: a factor of 1/2", "# slip: the unit"]
-    assert 'gh.check("9.1", math.degrees(my_angle), gh.equilibrium(glider)[1]' in copies[3]
+    assert 'course.check("9.1", math.degrees(my_angle), gh.equilibrium(glider)[1]' in copies[3]
     assert all(c.count("glider = gh.Glider(m=m, g=g)") == 1 for c in copies)
 
 
@@ -222,7 +222,7 @@ def test_make_exercises_reports_a_wrong_model_answer_and_an_unnamed_slip(tmp_pat
         return nbformat.v4.new_code_cell(source, metadata={"tags": [tag]}, outputs=[
             nbformat.v4.new_output("stream", name="stdout", text=printed)])
 
-    check = 'gh.check("9.1", my_speed, 25.8, "m/s")'
+    check = 'course.check("9.1", my_speed, 25.8, "m/s")'
     nb = nbformat.v4.new_notebook(cells=[
         cell("check", check, "Exercise 9.1: not yet -- check a factor of 2.\n"),
         cell("slip", f"# slip: the sign\n{check}", "Exercise 9.1: right (25.8 m/s).\n")])

@@ -66,7 +66,7 @@ def test_bad_simulation_inputs(glider, changes, expected):
     ("changes", "expected"),
     [
         (dict(V0=0.0), "V0 must be > 0 m/s"),
-        (dict(t_end=-1.0), "t_end must be > 0 s"),
+        (dict(t_end=-1.0), r"t_end must be in \(0, 1e\+09\] s"),
         (dict(rtol=0.0), r"rtol must be in \[1e-13, 0.01\]"),
         (dict(theta0="x"), "theta0 must be a number"),
     ],

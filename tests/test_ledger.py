@@ -1,15 +1,17 @@
 """The reproduction ledger: one precision rule, two verdicts per claim, causes checked."""
 
+import dataclasses
 import json
 
 import pytest
 
 import glider_helpers as gh
+import reproduction as rp
 
 
 def added(*arguments, ledger=None, **keywords):
     """The row that Ledger.add computes."""
-    ledger = gh.Ledger("t", method="Euler") if ledger is None else ledger
+    ledger = rp.Ledger("t", method="Euler") if ledger is None else ledger
     ledger.add(*arguments, **keywords)
     return ledger.rows[-1]
 
@@ -23,13 +25,13 @@ def added(*arguments, ledger=None, **keywords):
      ("0.53752823314043435729", 0.53752823314043385729, 0.53752823314043485729)],
 )
 def test_the_precision_rule(printed, low, high):
-    limits = gh.agreement(printed)
+    limits = rp.agreement(printed)
     assert limits.low == pytest.approx(low, rel=1e-8)
     assert limits.high == pytest.approx(high, rel=1e-8)
 
 
 def test_a_bound_has_no_lower_end():
-    limits = gh.agreement("<= 0.1")
+    limits = rp.agreement("<= 0.1")
     assert limits.low == -float("inf") and limits.high == 0.1
 
 
@@ -70,7 +72,7 @@ def test_bounds_and_claims_about_the_method():
 
 
 def test_inconsistent_and_not_applicable():
-    ledger = gh.Ledger("t")
+    ledger = rp.Ledger("t")
     row = added("a", "4.7", "starts", "-", "1", 3, inconsistent="Table vs code", ledger=ledger)
     assert (row.method_verdict, row.model_verdict) == ("report inconsistent",) * 2
     assert row.cause == "Table vs code"
@@ -80,7 +82,7 @@ def test_inconsistent_and_not_applicable():
 
 
 def test_adding_an_id_again_replaces_the_row():
-    ledger = gh.Ledger("t")
+    ledger = rp.Ledger("t")
     ledger.add("a", "1", "c", "u", "1.0", 1.0)
     ledger.add("a", "1", "c", "u", "1.0", 2.0)
     assert len(ledger.rows) == 1
@@ -88,8 +90,8 @@ def test_adding_an_id_again_replaces_the_row():
 
 
 def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
-    monkeypatch.setattr(gh, "BUILD", tmp_path)
-    ledger = gh.Ledger("99_test")
+    monkeypatch.setattr(rp, "BUILD", tmp_path)
+    ledger = rp.Ledger("99_test")
     ledger.add("a", "1", "claim", "m", "2.50", 2.5, 2.49, note="x")
     rows = json.loads(ledger.save().read_text(encoding="utf-8"))
     assert (rows[0]["method_verdict"], rows[0]["model_verdict"]) == ("reproduced",
@@ -100,16 +102,16 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
 
 
 def test_text_and_markdown_show_the_rule_and_every_row():
-    ledger = gh.Ledger("t")
+    ledger = rp.Ledger("t")
     ledger.add("a", "1", "first", "m", "1.0", 1.0)
     ledger.add("b", "2", "second | piped", "m", "1.0", 3.0)
     bundle = ledger._repr_mimebundle_()
     text, markdown = bundle["text/plain"], bundle["text/markdown"]
     assert "2 claims (report's method: 1 reproduced, 1 differs — unexplained; model: 2 n/a)" in text
-    assert gh.PRECISION_RULE in text
-    assert markdown.startswith(gh.HOW_TO_READ)  # the verdict words and the rule, linked
+    assert rp.PRECISION_RULE in text
+    assert markdown.startswith(rp.HOW_TO_READ)  # the verdict words and the rule, linked
     assert "differs — unexplained (+2 m)" in text
-    assert markdown.count("\n") == gh.HOW_TO_READ.count("\n") + 5
+    assert markdown.count("\n") == rp.HOW_TO_READ.count("\n") + 5
     assert "second \\| piped" in markdown
     assert "**differs — unexplained (+2 m)**" in markdown
 
@@ -121,8 +123,8 @@ def test_both_numbers_are_shown_to_the_reports_digits():
 
 def test_printed_values_apply_only_to_the_report_parameters():
     report = dict(m=390.0, CD=0.04)
-    same = gh.Ledger("t", dict(m=390.0, CD=0.04), report)
-    other = gh.Ledger("t", dict(m=390.0, CD=0.05), report)
+    same = rp.Ledger("t", dict(m=390.0, CD=0.04), report)
+    other = rp.Ledger("t", dict(m=390.0, CD=0.05), report)
     assert added("a", "1", "c", "m", "1.0", 1.0, ledger=same).method_verdict == "reproduced"
     assert added("a", "1", "c", "m", "1.0", 1.0, ledger=other).method_verdict == "n/a"
     assert added("b", "1", "c", "m", "1.0", 1.0, ledger=other, applies=True).method_verdict == \
@@ -169,3 +171,21 @@ def test_a_model_explanation_of_its_own_is_not_called_an_artefact_of_the_method(
                 model_explained=(23.33, "the count is too coarse"))
     assert (row.method_verdict, row.model_verdict) == ("reproduced", "differs — explained")
     assert "artefact" not in row.cause and "model: the count is too coarse" in row.cause
+
+
+def test_a_glider_with_one_more_parameter_is_not_the_reports_case():
+    import sympy as sp
+
+    def rates(V, theta, y, m, g, C_D, C_L, H):
+        return gh.report_rates(V, theta, m, g, C_D * sp.exp(-y / H), C_L * sp.exp(-y / H))
+
+    height = gh.Parameter("H", "H", "m", 1.0, 1e6, 8500.0)
+    thin_air = gh.glider_class(gh.derive_model(rates, (*gh.PARAMETERS, height)), "ThinAir")()
+    # Every shared field has the report's value, and no dict names the new one.
+    assert {f: getattr(thin_air, f) for f in ("m", "g", "CD", "CL")} == dataclasses.asdict(
+        rp.REPORT_GLIDER)
+    for glider, verdict in ((rp.REPORT_GLIDER, "reproduced"), (thin_air, "n/a"),
+                            (dataclasses.replace(rp.REPORT_GLIDER, CD=0.041), "n/a")):
+        ledger = rp.Ledger("x", dict(t_end=600.0), dict(t_end=600.0), glider=glider)
+        ledger.add("a", "1", "c", "m/s", "50.83", 50.834, 50.834)
+        assert (ledger.rows[0].method_verdict, ledger.rows[0].model_verdict) == (verdict,) * 2

@@ -158,3 +158,82 @@ def test_the_parameters_are_written_once():
     assert [f.name for f in dataclasses.fields(gh.Glider)] == [p.field for p in gh.PARAMETERS]
     assert [s.name for s in gh.MODEL.parameters] == [p.symbol for p in gh.PARAMETERS]
     assert gh.Glider() == gh.Glider(**{p.field: p.default for p in gh.PARAMETERS})
+
+
+def test_thrust_that_no_glide_can_balance_is_refused_by_name(thrust_glider):
+    # Past the weight no steady glide holds the path (sin(theta_eq) would exceed 1).
+    too_much = thrust_glider(T=5000.0)
+    for derived in (gh.equilibrium, gh.jacobian, gh.eigenvalues, gh.phugoid_period):
+        with pytest.raises(ValueError, match=r"no steady glide .*T = 5000 N \(default 0\)"):
+            derived(too_much)
+    with pytest.raises(ValueError, match=r"T must be in \[0, 1e\+12\] N"):
+        thrust_glider(T=-1.0)
+
+
+SCALE_HEIGHT = gh.Parameter("H", "H", "m", 1.0, 1e6, 8500.0, "scale height of the air")
+
+
+def thin_air_rates(V, theta, y, m, g, C_D, C_L, H):
+    """The report's equations in air whose density falls as exp(-y/H) with height y [m]:
+    both lumped coefficients scale with the density."""
+    density = sp.exp(-y / H)
+    return gh.report_rates(V, theta, m, g, C_D * density, C_L * density)
+
+
+@pytest.fixture(scope="module")
+def thin_air_glider():
+    model = gh.derive_model(thin_air_rates, (*gh.PARAMETERS, SCALE_HEIGHT))
+    return gh.glider_class(model, "ThinAirGlider")()
+
+
+def test_a_model_whose_air_thins_with_height(thin_air_glider):
+    glider, y = thin_air_glider, 3000.0
+    V_sea, theta_sea = gh.equilibrium(glider)
+    assert (V_sea, theta_sea) == pytest.approx(gh.equilibrium(gh.Glider()), rel=1e-14)
+    V_eq, theta_eq = gh.equilibrium(glider, y=y)
+    assert V_eq == pytest.approx(V_sea * math.exp(y / (2 * glider.H)), rel=1e-13)
+    assert theta_eq == pytest.approx(theta_sea, abs=1e-15)
+    rates = gh.rhs(glider, V_eq, theta_eq, y)
+    assert max(abs(r) for r in rates[:2]) < 1e-12  # a fixed point at that height
+    assert gh.rhs(glider, V_eq, theta_eq)[0] != pytest.approx(0.0, abs=1e-6)  # not at y = 0
+    numeric = np.empty((2, 2))
+    for col, h in enumerate((1e-5 * V_eq, 1e-6)):
+        shift = np.eye(2)[col] * h
+        plus = np.array(gh.rhs(glider, V_eq + shift[0], theta_eq + shift[1], y)[:2])
+        minus = np.array(gh.rhs(glider, V_eq - shift[0], theta_eq - shift[1], y)[:2])
+        numeric[:, col] = (plus - minus) / (2 * h)
+    assert gh.jacobian(glider, y=y) == pytest.approx(numeric, rel=1e-6, abs=1e-9)
+    # Thinner air, faster glide: the phugoid is slower by the same factor as V_eq.
+    assert gh.phugoid_period(glider, y) == pytest.approx(
+        gh.phugoid_period(glider) * math.exp(y / (2 * glider.H)), rel=1e-12)
+    assert gh.damping_ratio(glider, y) == pytest.approx(gh.damping_ratio(glider), rel=1e-12)
+
+
+def test_a_glide_in_thinning_air_slows_as_it_sinks_into_denser_air(thin_air_glider):
+    glider = thin_air_glider
+    V_eq, theta_eq = gh.equilibrium(glider, y=3000.0)
+    flight = gh.reference(glider, V_eq, theta_eq, 120.0, y0=3000.0)
+    assert flight.y[-1] < 3000.0 - 150.0
+    # The height changes slowly against the phugoid: the glide follows the local steady glide.
+    assert flight.V[-1] == pytest.approx(gh.equilibrium(glider, y=flight.y[-1])[0], rel=1e-4)
+    assert flight.V[-1] < V_eq
+
+
+def test_the_report_results_do_not_depend_on_the_new_height_argument(glider):
+    assert gh.equilibrium(glider, y=1234.0) == gh.equilibrium(glider)
+    assert np.array_equal(gh.jacobian(glider, y=1234.0), gh.jacobian(glider))
+
+
+def test_what_a_student_calls_is_what_they_read():
+    import inspect
+
+    for step in (gh.euler_step, gh.rk4_step):
+        source = inspect.getsource(step)
+        assert source.startswith("@accepts(") and f"def {step.__name__}(" in source
+        assert step.__wrapped__.__code__.co_firstlineno > 0
+        assert gh.STEPS[step.__name__.split("_")[0]] is step.__wrapped__
+    assert "class Glider(" in inspect.getsource(gh.Glider)
+    for field in ("m : float", "CD : float", "[kg/m], in [0, 1e+12]"):
+        assert field in gh.Glider.__doc__
+    helper = inspect.getsource(gh)
+    assert "ROUNDOFF" not in helper and "2**-48" not in helper

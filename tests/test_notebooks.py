@@ -68,7 +68,7 @@ def test_explorers_are_tagged_and_use_gh_explore(notebook):
     assert explorers, "every chapter has an explorer"
     for cell in explorers:
         assert "nbval-ignore-output" in tags(cell)
-        assert "gh.explore(" in cell.source
+        assert "course.explore(" in cell.source
     for cell in code_cells(notebook):
         if "nbval-ignore-output" in tags(cell):
             assert "explore" in tags(cell), "only explorers may skip the output comparison"
@@ -76,7 +76,7 @@ def test_explorers_are_tagged_and_use_gh_explore(notebook):
 
 def test_figures_are_saved_and_shown(notebook):
     for cell in code_cells(notebook):
-        if "gh.save_figure(" in cell.source:
+        if "rp.save_figure(" in cell.source:
             assert cell.source.rstrip().endswith("plt.show()")
             assert any("image/png" in o.get("data", {}) for o in cell.outputs)
 
@@ -271,10 +271,10 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
 
     from bs4 import BeautifulSoup
 
-    import glider_helpers as gh
+    import reproduction as rp
 
-    ledger = gh.Ledger("05_refinement", method="Euler")
-    for source in gh.SOURCES:
+    ledger = rp.Ledger("05_refinement", method="Euler")
+    for source in rp.SOURCES:
         ledger.add(f"{source}-right", "1", "agrees", "m", "1.0", 1.0, 1.0, source=source)
         ledger.add(f"{source}-wrong", "1", "differs", "m", "1.0", 2.0, 2.0, source=source)
         ledger.add(f"{source}-euler", "1", "artefact", "m", "1.0", 1.0, 2.0, source=source)

@@ -5,13 +5,16 @@ from collections import Counter
 
 import stranger
 
+import course
 import glider_helpers as gh
+import reproduction as rp
 
 
 def test_the_probe_covers_every_public_function_with_over_500_cases():
     every = stranger.cases()
     assert len(every) >= 500
-    public = {name for name in gh.__all__ if callable(getattr(gh, name))}
+    public = {name for module in (gh, rp, course) for name in module.__all__
+              if callable(getattr(module, name))}
     assert public <= {case["public"] for case in every}
 
 

@@ -1,0 +1,437 @@
+"""The reproduction: the report's claims against our numbers, with computed verdicts.
+
+What this module holds is about the *report*, not the glider (that is ``glider_helpers``):
+the ledger of claims each chapter ends with (:class:`Ledger`, :class:`Claim`), the verdict
+words (:data:`VERDICTS`), the one precision rule every verdict follows (:data:`PRECISION_RULE`,
+:func:`agreement`), how numbers are printed so that stored outputs are the same on every CPU
+(:func:`printed`), and how a chapter shows and saves its figures (:func:`use_style`,
+:func:`describe_figure`, :func:`save_figure`, :data:`BUILD`).  The chapters import it as
+``import reproduction as rp``; the pipeline in ``tests/`` reads the ledgers it writes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import re
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import matplotlib.pyplot as plt
+import sympy as sp
+
+import glider_helpers as gh
+from glider_helpers import _NUMBER, _kind, _real
+
+__all__ = [
+    "BUILD", "COLUMNS", "HOW_TO_READ", "LEDGER_MIME", "PRECISION_RULE", "REPORT_GLIDER", "SOURCES",
+    "VERDICTS", "Claim", "Ledger", "agreement", "describe_figure", "printed", "save_figure",
+    "use_style",
+]
+
+#: The environment variable that names where notebooks write (make sets it).
+BUILD_ENV = "GLIDER_BUILD"
+#: The project's build folder: everything make writes goes below it.
+PROJECT_BUILD = Path(__file__).resolve().parent.parent / "build"
+#: Where notebooks write what they make (figures, ledgers): the folder named by
+#: :data:`BUILD_ENV` (make sets it: build/report's own folder for make report,
+#: build/runs/... for runs), else build/lab/, so that an interactive session never writes
+#: over the report's files.
+BUILD = Path(os.environ.get(BUILD_ENV) or PROJECT_BUILD / "lab")
+#: A file stem that stays put (no '/', no leading '.').
+_FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+
+
+#: The glider the report flies (its chosen case 2): the helper's defaults, which are Table
+#: 2.1's mass and the report's C_D and C_L.
+REPORT_GLIDER = gh.Glider()
+#: A verdict, given twice per claim: for ours by the report's method, and for the model
+#: (the converged solution).  "differs — explained" needs a computation that reproduces
+#: the printed value and says why; "differs — unexplained" lists what was ruled out.
+VERDICTS = ("reproduced", "differs — explained", "differs — unexplained", "report inconsistent",
+            "n/a")
+#: Where a claim's printed value comes from: the report itself, or published data on the real
+#: glider that the refined model (05) is compared with -- never a finding about the report.
+SOURCES = ("report", "published")
+#: The most significant digits of a printed value that a verdict compares: a double holds
+#: 15 to 17, so the 16th and later printed digits (MathCAD prints 20) cannot be reproduced.
+MAX_DIGITS = 15
+#: The most significant digits a table shows of ours: our last bits are round-off.
+SHOWN_DIGITS = 12
+#: The one precision rule of every verdict, printed above every reproduction table.
+PRECISION_RULE = (
+    "A printed value agrees when ours is within half a unit of its last printed digit "
+    "(50.83: ± 0.005), at most the 15th significant digit (all a double holds); an 'about N' "
+    "within half a unit of the last significant digit of N (about 900: ± 50); a bound "
+    "('<= 0.1') or a range ('36–38.5') as stated. Ours is shown to the digits the report "
+    "prints, at most 12 significant (our last bits are round-off).")
+#: Shown above every reproduction table: the verdict words and the precision rule, with the
+#: link to the conclusions (the book rewrites it to its own index page).
+HOW_TO_READ = (
+    "> **How to read this table.** Each row holds a printed value (*report*) and two of ours: "
+    "*ours* computes the claimed quantity the report's way (its method and step, where it has "
+    "one); *converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": "
+    "nothing to compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — "
+    "explained* (it does not, and the cause says why: a computation in this notebook that "
+    "reproduces the printed value, ending \"gives\" that value, or an artefact of the report's "
+    "method, which gives it); *differs — unexplained* (the note says "
+    "what was ruled out); *report inconsistent* (the report contradicts itself, so no value can "
+    "agree); *n/a* (nothing to compare: not the report's parameters, an input of ours, or "
+    "nothing printed). The signed number after \"differs\" is ours minus the printed value "
+    "(or beyond its range); \"open:\" marks a question the report leaves open.<br>\n"
+    "> **Agrees** means within half a unit of the last printed digit (50.83: ± 0.005; at most "
+    "15 significant digits, all a double holds); \"about N\" within half a unit of N's last "
+    "significant digit (about 900: ± 50); a bound or a range as stated.<br>\n"
+    "> Every finding of the study, sorted by where its printed value comes from: the "
+    "[conclusions](../build/report/index.html#conclusions) (`make report` writes them).")
+#: The display bundle's machine-readable rows (a vendor type: JupyterLab's JSON viewer
+#: would otherwise take the place of the table).
+LEDGER_MIME = "application/vnd.glider.ledger+json"
+
+
+
+class Agreement(NamedTuple):
+    """What a printed value asks of ours: ``low <= ours <= high`` [unit], the rule in words,
+    the printed value (None for a bound or range) and the decimals ours is shown with."""
+
+    low: float
+    high: float
+    rule: str
+    centre: float | None
+    decimals: int
+
+    def shown(self, value: float | None) -> str:
+        """``value`` to the printed decimals (three digits against a bound)."""
+        if value is None:
+            return "-"
+        return f"{value:.3g}" if self.low == -math.inf else f"{value:.{self.decimals}f}"
+
+
+def agreement(report: str) -> Agreement:
+    """The precision rule (:data:`PRECISION_RULE`) applied to a value as the report prints it:
+    ``"50.83"``, ``"about 900"``, ``"<= 0.1"`` or ``"36–38.5"``.
+    """
+    _kind("report", report, str, "the printed value as a string, e.g. '50.83'")
+    match = re.fullmatch(rf"(about |<= )?({_NUMBER})(?:–({_NUMBER}))?", report)
+    if match is None or (match[3] and match[1]):
+        raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
+                         f"range 'A–B'; got {report!r}")
+    kind, number, upper = match.groups()
+    if not all(math.isfinite(float(v)) for v in (number, upper) if v):
+        raise ValueError(f"report must print a number within a float's range; got {report!r}")
+    mantissa, _, exponent = number.lower().partition("e")
+    power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
+    significant = mantissa.lstrip("+-").replace(".", "").lstrip("0")
+    power += max(len(significant) - MAX_DIGITS, 0)  # digits a double cannot hold: not compared
+    decimals = max(-power, 0, *(len(upper.partition(".")[2]) for _ in [upper] if upper))
+    # Shown: at most SHOWN_DIGITS significant digits, so that round-off is never printed.
+    leading = math.floor(math.log10(abs(float(number)))) if float(number) else 0
+    decimals = min(decimals, max(SHOWN_DIGITS - 1 - leading, 0))
+    if upper or kind == "<= ":
+        low = float(number) if upper else -math.inf
+        return Agreement(low, float(upper or number), f"{'range' if upper else 'bound'} {report}",
+                         None, decimals)
+    digits = mantissa.lstrip("+-").partition(".")[0]
+    if kind and power >= 0 and digits.rstrip("0"):  # the trailing zeros of "about 900"
+        power += len(digits) - len(digits.rstrip("0"))
+    half = 0.5 * 10.0**power
+    slack = half * 1e-9  # keeps a difference of exactly half a unit inside
+    return Agreement(float(number) - half - slack, float(number) + half + slack,
+                     f"{kind or ''}± {half:g}", float(number), decimals)
+
+
+@dataclasses.dataclass
+class Claim:
+    """One claim and its two verdicts: ``id``, ``section``, ``claim``, ``unit``, the printed
+    ``report`` value, the ``rule`` it is held to, ``method`` (ours by the report's method) and
+    ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from :data:`VERDICTS`),
+    their ``cause``, a ``question`` the report leaves open, a ``note``, and the ``source`` of
+    the printed value (one of :data:`SOURCES`).
+    """
+
+    id: str
+    section: str
+    claim: str
+    unit: str
+    report: str | None
+    rule: str
+    method: float | None
+    converged: float | None
+    method_verdict: str
+    model_verdict: str
+    cause: str = ""
+    question: str = ""
+    note: str = ""
+    source: str = "report"
+
+    def __post_init__(self) -> None:
+        _kind("method_verdict", self.method_verdict, VERDICTS)
+        _kind("model_verdict", self.model_verdict, VERDICTS)
+        _kind("source", self.source, SOURCES)
+
+    def shown(self, value: float | None) -> str:
+        """``value`` [unit] to the digits the report prints ("-" when there is none)."""
+        if self.report:
+            return agreement(self.report).shown(value)
+        return "-" if value is None else f"{value:.6f}"
+
+    def verdict_text(self, which: str) -> str:
+        """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
+        ``"differs — explained (+165 m)"``: from the printed value, or beyond a bound or range."""
+        verdict, value = ((self.method_verdict, self.method) if which == "method"
+                          else (self.model_verdict, self.converged))
+        if not verdict.startswith("differs") or value is None or self.report is None:
+            return verdict
+        limits = agreement(self.report)
+        off = value - (limits.centre if limits.centre is not None
+                       else min(max(value, limits.low), limits.high))
+        return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
+
+    def remarks(self) -> str:
+        """The cause, the open question and the note, as the tables show them."""
+        return "; ".join(filter(None, (self.cause, self.question and f"open: {self.question}",
+                                       self.note)))
+
+
+#: The columns of every reproduction table, once: heading, and the cell of a claim.
+COLUMNS: tuple[tuple[str, Callable[[Claim], str]], ...] = (
+    ("id", lambda r: r.id), ("§", lambda r: r.section), ("claim", lambda r: r.claim),
+    ("unit", lambda r: r.unit), ("report", lambda r: r.report or "n/a"),
+    ("ours (report's method)", lambda r: r.shown(r.method)),
+    ("converged", lambda r: r.shown(r.converged)),
+    ("report's method", lambda r: r.verdict_text("method")),
+    ("model", lambda r: r.verdict_text("model")), ("cause and note", Claim.remarks),
+)
+
+
+class Ledger:
+    """The reproduction table of one notebook, shown and saved (``<BUILD>/ledger/<notebook>.json``).
+
+    Whether the report's printed values apply is decided once, from what the chapter ran:
+    its ``glider`` must be the report's (:data:`REPORT_GLIDER`: the same class, so the same
+    model and parameter set, and the same values), and its other ``parameters`` (the
+    notebook's parameters cell, by name, without the glider's) must equal
+    ``report_parameters`` (the values the report used).  Otherwise every claim gets "n/a":
+    a glider with one more parameter, or another value of any, is not the report's case.
+    ``method`` names the report's
+    method in the causes ("Euler at dt = 1/64 s").  Every verdict follows one rule,
+    :data:`PRECISION_RULE`.  Displayed, it is a table (markdown), a text and its rows as data
+    (:data:`LEDGER_MIME`).
+    """
+
+    def __init__(self, notebook: str, parameters: dict | None = None,
+                 report_parameters: dict | None = None, *, glider: Any = None,
+                 method: str = "the report's method") -> None:
+        self.notebook = _kind("notebook", notebook, _FILE_NAME, "a file name of letters, digits, "
+                              "'_', '-' and '.' (no '/' or leading '.')")
+        for name, values in (("parameters", parameters), ("report_parameters", report_parameters)):
+            _kind(name, values, dict | type(None), "a dict of values by parameter name")
+            for key, value in (values or {}).items():
+                _real(f"{name}[{key!r}]", value)
+        if (parameters is None) != (report_parameters is None) or (
+                parameters is not None and set(parameters) != set(report_parameters)):
+            raise ValueError(f"parameters and report_parameters must name the same values; got "
+                             f"{sorted(parameters or {})} and {sorted(report_parameters or {})}")
+        if glider is not None:
+            _kind("glider", glider, gh._GliderBehaviour, "a gh.Glider, or None")
+        self.report_case = parameters == report_parameters and (
+            glider is None or (type(glider) is type(REPORT_GLIDER) and glider == REPORT_GLIDER))
+        self.method = _kind("method", method, str, "a string")
+        self.rows: list[Claim] = []
+
+    def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
+            method: float | None, converged: float | None = None, *,
+            explained: tuple[float, str] | None = None,
+            model_explained: tuple[float, str] | None = None, ruled_out: str = "",
+            inconsistent: str = "", about_method: bool = False, given: str = "",
+            question: str = "", note: str = "", applies: bool | None = None,
+            source: str = "report") -> None:
+        """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
+
+        ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
+        when nothing is printed.  ``method``: ours by the report's method; ``converged``: the
+        model's converged value [unit].  ``explained=(value, cause)``: a computation that
+        reproduces the printed value and what it did differently; a difference it reproduces
+        is "differs — explained".  ``model_explained``: the same for the model's verdict, when
+        its cause is another.  ``ruled_out``: what was tried when it stays unexplained.
+        ``inconsistent``: where the report contradicts itself.  ``about_method``: a claim
+        about the method (a step size): the model verdict is "n/a".  ``given``: why the value
+        is an input of ours (both "n/a").  ``applies`` overrides the parameter comparison for
+        a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`.
+        """
+        texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
+                     ruled_out=ruled_out, inconsistent=inconsistent, question=question)
+        for name, text in (*texts.items(), ("source", source)):
+            _kind(name, text, SOURCES if name == "source" else str, "a string")
+        limits = None if report is None else agreement(report)
+        method, converged = (None if v is None else _real(name, v) for name, v in
+                             (("method", method), ("converged", converged)))
+        explained, model_explained = (_explanation(name, pair) for name, pair in
+                                      (("explained", explained),
+                                       ("model_explained", model_explained)))
+        _kind("about_method", about_method, bool, "True or False")
+        applies = self.report_case if applies is None else _kind(
+            "applies", applies, bool, "True, False or None")
+        verdicts, causes = _verdicts(limits, method, converged, applies, given, inconsistent,
+                                     about_method, explained, model_explained, ruled_out,
+                                     unit, self.method)
+        self.rows = [r for r in self.rows if r.id != id] + [Claim(
+            id, section, claim, unit, report if applies else None,
+            limits.rule if limits and applies else "", method, converged, *verdicts, causes,
+            question, note, source)]
+
+    def counts(self) -> dict[str, dict[str, int]]:
+        """Number of rows per verdict, for each of the two verdicts."""
+        return {which: {v: sum(getattr(r, f"{which}_verdict") == v for r in self.rows)
+                        for v in VERDICTS} for which in ("method", "model")}
+
+    def save(self) -> Path:
+        """Write the rows to ``build/ledger/<notebook>.json`` (strict JSON) and return the path."""
+        path = BUILD / "ledger" / f"{self.notebook}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        text = json.dumps([dataclasses.asdict(r) for r in self.rows], indent=1,
+                          ensure_ascii=False, allow_nan=False)
+        path.write_text(text + "\n", encoding="utf-8")
+        return path
+
+    def table(self) -> list[dict[str, str]]:
+        """The rows as shown, by column heading, with the bare verdicts and the source."""
+        return [{**{heading: cell(r) for heading, cell in COLUMNS}, "method_verdict":
+                 r.method_verdict, "model_verdict": r.model_verdict, "source": r.source}
+                for r in self.rows]
+
+    def __repr__(self) -> str:
+        summary = "; ".join(f"{label}: " + ", ".join(f"{n} {v}" for v, n in counts.items() if n)
+                            for label, counts in zip(("report's method", "model"),
+                                                     self.counts().values(), strict=True))
+        lines = [f"Reproduction table {self.notebook}: {len(self.rows)} claims ({summary})",
+                 f"Precision rule: {PRECISION_RULE}"]
+        for row in self.table():
+            cells = [row[heading] for heading, _ in COLUMNS]
+            lines += [" | ".join(cells[:-1])] + (["    " + cells[-1]] if cells[-1] else [])
+        return "\n".join(lines)
+
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
+        lines = [HOW_TO_READ, "", "| " + " | ".join(h for h, _ in COLUMNS) + " |",
+                 "|" + "---|" * len(COLUMNS)]
+        for row in self.table():
+            cells = [row[heading] for heading, _ in COLUMNS]
+            cells[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**"
+                          for v in cells[7:9]]
+            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        return {"text/plain": repr(self), "text/markdown": "\n".join(lines),
+                LEDGER_MIME: self.table()}
+
+
+def _verdicts(limits: Agreement | None, method: float | None, converged: float | None,
+              applies: bool, given: str, inconsistent: str, about_method: bool,
+              explained: tuple | None, model_explained: tuple | None, ruled_out: str,
+              unit: str, method_name: str) -> tuple[list[str], str]:
+    """The two verdicts of a claim and their causes, by :data:`PRECISION_RULE`."""
+    if not applies:
+        return ["n/a", "n/a"], "the run does not use the report's parameters"
+    if limits is None or given:
+        return ["n/a", "n/a"], given or "nothing printed to compare with"
+    if inconsistent:
+        return ["report inconsistent"] * 2, inconsistent
+    method_agrees = method is not None and limits.low <= method <= limits.high
+    verdicts, causes = [], []
+    for value, is_model in ((method, False), (converged, True)):
+        reason = model_explained if is_model and model_explained else explained
+        if is_model and about_method:
+            verdict, cause = "n/a", "model: n/a, a claim about the method (its step)"
+        elif value is None:
+            verdict, cause = "n/a", ""
+        elif limits.low <= value <= limits.high:
+            verdict, cause = "reproduced", ""
+        elif is_model and method_agrees and not model_explained:  # the method's own artefact
+            verdict, cause = "differs — explained", (f"an artefact of {method_name}: that method "
+                                                     "gives the printed value, the converged "
+                                                     "solution does not")
+        elif reason is not None and limits.low <= reason[0] <= limits.high:
+            verdict = "differs — explained"
+            cause = f"{reason[1]}: gives {limits.shown(reason[0])} {unit}"
+        else:
+            tried = ("" if reason is None
+                     else f"tried {reason[1]} ({limits.shown(reason[0])} {unit}); ")
+            verdict, cause = "differs — unexplained", (f"unexplained; {tried}ruled out: "
+                                                       f"{ruled_out or 'nothing yet'}")
+        cause = f"model: {cause}" if is_model and model_explained and cause else cause
+        verdicts.append(verdict)
+        causes += [cause] if cause and cause not in causes else []
+    return verdicts, "; ".join(causes)
+
+
+def _explanation(name: str, pair: Any) -> tuple[float, str] | None:
+    """None, or a (value, cause) pair: a number and a string."""
+    if pair is None:
+        return None
+    _kind(name, pair, tuple, "a pair (value, cause)", test=lambda p: len(p) == 2)
+    return (_real(name, pair[0], "its value"),
+            _kind(name, pair[1], str, "(value, cause as a string)"))
+
+
+# How a chapter prints numbers and shows and saves its figures.
+def printed(value: float, spec: str, below: float, unit: str = "") -> str:
+    """``value`` formatted with ``spec``, or ``"< below unit"`` when it is below ``below``.
+
+    Round-off differs between CPUs and stored outputs are compared as text: a
+    quantity that is zero up to rounding is printed as a bound, never as digits.
+    """
+    value = _real("value", value)
+    spec = _kind("spec", spec, str, "a format spec for a number, such as '.2f'")
+    unit = _kind("unit", unit, str, "a string")
+    below = _real("below", below, unit, above=0.0)
+    try:
+        text = f"< {below:g}" if abs(value) < below else format(value, spec)
+    except ValueError:
+        raise ValueError(f"spec must be a format spec for a number, such as '.2f'; got "
+                         f"{spec!r}") from None
+    return f"{text} {unit}".rstrip()
+
+
+def save_figure(fig: plt.Figure, name: str) -> None:
+    """Save ``fig`` as ``<BUILD>/figures/<name>.png``."""
+    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
+    name = _kind("name", name, _FILE_NAME, "a file name of letters, digits, '_', '-' and '.' "
+                 "(no '/' or leading '.')")
+    path = BUILD / "figures" / f"{name}.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+
+
+def describe_figure(fig: plt.Figure) -> str:
+    """What a figure shows, in words: its titles (numbers included), else its axis labels.
+
+    A notebook shows this as the figure's plain text and the report as its alt text.
+    """
+    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    if not titles:
+        titles = [f"{ax.get_ylabel()} against {ax.get_xlabel()}" for ax in fig.axes
+                  if ax.get_xlabel() and ax.get_ylabel()]
+    return "; ".join(dict.fromkeys(filter(None, (fig.get_suptitle(), *titles)))) or "a figure"
+
+
+def use_style() -> None:
+    """The figure style of every notebook (one place for rcParams) and how results display.
+
+    Figures are drawn at twice the pixel density (sharp on high-density screens, the same
+    size on the page) with :func:`describe_figure` as their plain text; sympy results as
+    LaTeX (typeset by MathJax) beside a readable plain-text form.
+    """
+    sp.init_printing(use_unicode=True, use_latex="mathjax")
+    plt.rcParams.update({"figure.figsize": (7.0, 4.0), "figure.dpi": 100, "axes.grid": True,
+                         "grid.alpha": 0.3, "legend.frameon": False, "savefig.bbox": "tight"})
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    if shell is not None:
+        from matplotlib_inline.backend_inline import set_matplotlib_formats
+
+        set_matplotlib_formats("retina")
+        shell.display_formatter.formatters["text/plain"].for_type(
+            plt.Figure, lambda fig, printer, cycle: printer.text(describe_figure(fig)))
