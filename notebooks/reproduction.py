@@ -12,6 +12,7 @@ words (:data:`VERDICTS`), the one precision rule every verdict follows (:data:`P
 from __future__ import annotations
 
 import dataclasses
+import decimal
 import json
 import math
 import os
@@ -103,6 +104,7 @@ class Agreement(NamedTuple):
     centre: float | None
     decimals: int
 
+    @gh.accepts(value=gh.optional(gh.number()))
     def shown(self, value: float | None) -> str:
         """``value`` to the printed decimals (three digits against a bound)."""
         if value is None:
@@ -122,21 +124,22 @@ def agreement(report: str) -> Agreement:
     kind, number, upper = match.groups()
     if not all(math.isfinite(float(v)) for v in (number, upper) if v):
         raise ValueError(f"report must print a number within a float's range; got {report!r}")
-    mantissa, _, exponent = number.lower().partition("e")
-    power = int(exponent or 0) - len(mantissa.partition(".")[2])  # of the last printed digit
-    significant = mantissa.lstrip("+-").replace(".", "").lstrip("0")
-    power += max(len(significant) - MAX_DIGITS, 0)  # digits a double cannot hold: not compared
-    decimals = max(-power, 0, *(len(upper.partition(".")[2]) for _ in [upper] if upper))
+    if upper and not float(number) < float(upper):
+        raise ValueError(f"report's range must run from low to high ('36–38.5'); got {report!r}")
+    printed = decimal.Decimal(number)
+    _, digits, power = printed.as_tuple()  # power: that of the last printed digit
+    significant = len(digits) if printed else 0  # Decimal keeps no leading zeros
+    power += max(significant - MAX_DIGITS, 0)  # digits a double cannot hold: not compared
+    decimals = max(-power, 0, -decimal.Decimal(upper or "0").as_tuple().exponent)
     # Shown: at most SHOWN_DIGITS significant digits, so that round-off is never printed.
-    leading = math.floor(math.log10(abs(float(number)))) if float(number) else 0
-    decimals = min(decimals, max(SHOWN_DIGITS - 1 - leading, 0))
+    decimals = min(decimals, max(SHOWN_DIGITS - 1 - (printed.adjusted() if printed else 0), 0))
     if upper or kind == "<= ":
         low = float(number) if upper else -math.inf
         return Agreement(low, float(upper or number), f"{'range' if upper else 'bound'} {report}",
                          None, decimals)
-    digits = mantissa.lstrip("+-").partition(".")[0]
-    if kind and power >= 0 and digits.rstrip("0"):  # the trailing zeros of "about 900"
-        power += len(digits) - len(digits.rstrip("0"))
+    trailing = len(digits) - len(("".join(map(str, digits))).rstrip("0"))
+    if kind and power >= 0 and trailing < len(digits):  # the trailing zeros of "about 900"
+        power += trailing
     half = 0.5 * 10.0**power
     slack = half * 1e-9  # keeps a difference of exactly half a unit inside
     return Agreement(float(number) - half - slack, float(number) + half + slack,
@@ -171,13 +174,19 @@ class Claim:
         _kind("method_verdict", self.method_verdict, VERDICTS)
         _kind("model_verdict", self.model_verdict, VERDICTS)
         _kind("source", self.source, SOURCES)
+        if self.report is not None:
+            _kind("report", self.report, str, "the printed value as a string, or None")
+        for name in ("method", "converged"):  # a number within a float's range, or None
+            self.__dict__[name] = gh.optional(gh.number())(name, getattr(self, name))
 
+    @gh.accepts(value=gh.optional(gh.number()))
     def shown(self, value: float | None) -> str:
         """``value`` [unit] to the digits the report prints ("-" when there is none)."""
         if self.report:
             return agreement(self.report).shown(value)
         return "-" if value is None else f"{value:.6f}"
 
+    @gh.accepts(which=gh.one_of("method", "model"))
     def verdict_text(self, which: str) -> str:
         """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
         ``"differs — explained (+165 m)"``: from the printed value, or beyond a bound or range."""

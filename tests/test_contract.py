@@ -5,6 +5,7 @@ or a hang."""
 import dataclasses
 import math
 import re
+from fractions import Fraction
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -284,3 +285,56 @@ def test_a_reference_that_fails_at_once_says_so_with_finite_arrays(dt):
     flight = gh.reference(G, 1e-300, 0.0, 1.0, rtol=1e-8, atol=1e-8, dt=dt)
     assert flight.status == "diverged"
     assert finite(flight)
+
+
+TT_FIT = np.linspace(0.0, 100.0, 200)
+
+
+@pytest.mark.parametrize(("name", "call"), [
+    ("z", lambda: gh.amplification_factor("euler", 10**400)),
+    ("lam", lambda: gh.stability_limit("rk4", 10**400)),
+    ("lam", lambda: gh.stability_limit("euler", Fraction(10**400, 7))),
+    ("V_range", lambda: gh.plot_direction_field(gh.Glider(), V_range=(10.0, 1e200))),
+    ("V", lambda: gh.rhs(gh.Glider(), np.array(np.nan), 0.0)),
+    ("t_end", lambda: gh.reference(gh.Glider(), 30.0, -0.1, 1.1e9)),
+    ("guess", lambda: gh.fit_damped_oscillation(TT_FIT, np.cos(0.27 * TT_FIT), complex(-0.01, 27))),
+    ("t", lambda: gh.fit_damped_oscillation(np.ones(10), np.arange(10.0), complex(-0.01, 0.27))),
+    ("values", lambda: gh.fit_damped_oscillation(TT_FIT, np.ones(200), complex(-0.01, 0.27))),
+])
+def test_the_kinds_a_strangers_probe_found_are_refused_by_name(name, call):
+    with pytest.raises(ValueError, match=rf"^{name}\b|\b{name} ="):
+        call()
+
+
+def test_a_fit_sees_no_scale():
+    tiny = gh.fit_damped_oscillation(TT_FIT, 1e-10 * np.cos(0.27 * TT_FIT), complex(-0.02, 0.25))
+    assert tiny.omega == pytest.approx(0.27, rel=1e-9)
+
+
+def test_rk4s_stability_limit_is_as_accurate_for_any_size_of_lambda():
+    unit = gh.stability_limit("rk4", complex(-0.3, 0.4))
+    for scale in (1e-40, 1e10, 1e50):
+        assert gh.stability_limit("rk4", complex(-0.3, 0.4) * scale) * scale == pytest.approx(
+            unit, rel=1e-13)
+
+
+def test_the_steps_take_a_batch_of_states_as_their_docstrings_say():
+    f = gh.slope(gh.Glider(), "numpy")
+    batch = (np.array([30.0, 40.0]), np.array([-0.1, -0.2]), 0.0, 0.0)
+    for step in (gh.euler_step, gh.rk4_step):
+        together = step(f, batch, 0.1)
+        for k in range(2):
+            alone = step(gh.slope(gh.Glider()), (batch[0][k], batch[1][k], 0.0, 0.0), 0.1)
+            assert [float(np.broadcast_to(v, 2)[k]) for v in together] == pytest.approx(alone)
+
+
+def test_a_refused_batch_refuses_before_it_copies_its_starts():
+    import tracemalloc
+
+    starts = np.full(2_000_000, 30.0)
+    tracemalloc.start()
+    with pytest.raises(ValueError, match="flight-steps"):
+        gh.simulate(gh.Glider(), starts, -0.1, 600.0, 1 / 64)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 4 * starts.nbytes  # the checks' temporaries, never four copies of the starts

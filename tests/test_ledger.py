@@ -189,3 +189,43 @@ def test_a_glider_with_one_more_parameter_is_not_the_reports_case():
         ledger = rp.Ledger("x", dict(t_end=600.0), dict(t_end=600.0), glider=glider)
         ledger.add("a", "1", "c", "m/s", "50.83", 50.834, 50.834)
         assert (ledger.rows[0].method_verdict, ledger.rows[0].model_verdict) == (verdict,) * 2
+
+
+@pytest.mark.parametrize("printed", ["38.5–36", "2–2"])
+def test_a_range_runs_from_low_to_high(printed):
+    with pytest.raises(ValueError, match="report's range must run from low to high"):
+        rp.agreement(printed)
+
+
+@pytest.mark.parametrize("value", ["50.8", 10**400, float("nan")])
+def test_a_claim_holds_numbers_only(value):
+    with pytest.raises(ValueError, match="method must be"):
+        rp.Claim("a", "1", "c", "m", "1.0", "rule", value, 1.0, "reproduced", "reproduced")
+
+
+@pytest.mark.parametrize("value", [10**400, "1.0"])
+def test_shown_refuses_what_is_not_a_float_by_name(value):
+    with pytest.raises(ValueError, match="value must be a number"):
+        rp.agreement("50.83").shown(value)
+
+
+def test_shown_takes_any_real_number():
+    from fractions import Fraction
+
+    assert rp.agreement("0.333").shown(Fraction(1, 3)) == "0.333"
+
+
+def test_verdict_text_knows_its_two_columns():
+    claim = rp.Claim("a", "1", "c", "m", "1.0", "rule", 1.0, 1.0, "reproduced", "reproduced")
+    with pytest.raises(ValueError, match="which must be one of"):
+        claim.verdict_text("converged")
+
+
+@pytest.mark.parametrize(("printed", "low", "high"), [
+    ("50.83", 50.825, 50.835), ("about 900", 850.0, 950.0), ("0.00076", 0.000755, 0.000765),
+    ("about 30000", 25000.0, 35000.0), ("1.5e3", 1450.0, 1550.0),
+    ("-0.02702", -0.027025, -0.027015),
+])
+def test_the_last_printed_digit_sets_the_tolerance(printed, low, high):
+    limits = rp.agreement(printed)
+    assert (limits.low, limits.high) == pytest.approx((low, high), rel=1e-8)  # and a slack
