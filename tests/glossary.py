@@ -106,17 +106,3 @@ def chapter_sources(nb: object, chapter: str) -> tuple[list[int], list[str], str
                and "code-only" not in cell.metadata.get("tags", [])]
     link = "#Glossary" if chapter == GLOSSARY_CHAPTER else GLOSSARY_LINK
     return indices, [nb.cells[i].source for i in indices], link
-
-
-def link_first_uses(nb: object, chapter: str) -> list[str]:
-    """Make every first use in ``nb`` a glossary link, in place; returns the terms linked."""
-    indices, sources, link = chapter_sources(nb, chapter)
-    linked_now = []
-    while True:
-        unlinked = [(term, use) for term, use in first_uses(sources, link).items() if not use[3]]
-        if not unlinked:
-            return linked_now
-        term, (k, start, end, _) = unlinked[0]
-        sources[k] = f"{sources[k][:start]}[{sources[k][start:end]}]({link}){sources[k][end:]}"
-        nb.cells[indices[k]].source = sources[k]
-        linked_now.append(term)
