@@ -341,8 +341,10 @@ class Glider(glider_class.__wrapped__(MODEL, "_ReportGlider")):
 Glider.__doc__ = Glider.__doc__.rstrip() + _fields_doc(PARAMETERS, "    ")
 
 
-@accepts(glider=instance(_GliderBehaviour, "a gh.Glider"), module=one_of("math", "numpy"),
-         moving=optional(one_of("V", "theta")))
+GLIDER = instance(_GliderBehaviour, "a gh.Glider")
+
+
+@accepts(glider=GLIDER, module=one_of("math", "numpy"), moving=optional(one_of("V", "theta")))
 def slope(glider: Any, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
     """The right-hand side of ``glider``'s model as ``f(V, theta, x, y)`` -> the four rates,
     for floats (``module="math"``) or arrays ("numpy"); ``moving`` ("V" or "theta") holds the
@@ -363,8 +365,10 @@ def _state(name: str, state: Any) -> tuple:
                  for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"), strict=True)))
 
 
-@accepts(f=instance(Callable, "the slope function f(V, theta, x, y)"), state=_state,
-         dt=number("s", above=0.0))
+SLOPE_FUNCTION = instance(Callable, "the slope function f(V, theta, x, y)")
+
+
+@accepts(f=SLOPE_FUNCTION, state=_state, dt=number("s", above=0.0))
 def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
 
@@ -377,8 +381,7 @@ def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     return V + dt * dV, theta + dt * dtheta, x + dt * dx, y + dt * dy
 
 
-@accepts(f=instance(Callable, "the slope function f(V, theta, x, y)"), state=_state,
-         dt=number("s", above=0.0))
+@accepts(f=SLOPE_FUNCTION, state=_state, dt=number("s", above=0.0))
 def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
     """One classical fourth-order Runge-Kutta step (arguments as :func:`euler_step`).
 
@@ -474,7 +477,6 @@ def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: fl
 
 
 # 4. simulate and reference.
-GLIDER = instance(_GliderBehaviour, "a gh.Glider")
 T_END = number("s", above=0.0, at_most=1e9)
 
 

@@ -244,8 +244,7 @@ class Ledger:
                 parameters is not None and set(parameters) != set(report_parameters)):
             raise ValueError(f"parameters and report_parameters must name the same values; got "
                              f"{sorted(parameters or {})} and {sorted(report_parameters or {})}")
-        if glider is not None:
-            _kind("glider", glider, gh._GliderBehaviour, "a gh.Glider, or None")
+        gh.optional(gh.GLIDER)("glider", glider)
         self.report_case = parameters == report_parameters and (
             glider is None or (type(glider) is type(REPORT_GLIDER) and glider == REPORT_GLIDER))
         self.method = _kind("method", method, str, "a string")
