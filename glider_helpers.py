@@ -516,28 +516,33 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
 
 @accepts(glider=GLIDER, V0=number("m/s", above=0.0), theta0=number("rad"), t_end=T_END,
          x0=number("m"), y0=number("m"), rtol=number("", at_least=1e-13, at_most=1e-2),
-         atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)))
+         atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)),
+         ground=optional(number("m")))
 def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
               y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
-              dt: float | None = None) -> Flight:
+              dt: float | None = None, ground: float | None = None) -> Flight:
     """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
 
     The independent solution every reproduced number is compared against; status
     ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments as
     :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
-    at ``t = k*dt`` as simulate would, instead of at the solver's steps.
+    at ``t = k*dt`` as simulate would, instead of at the solver's steps; ``ground`` [m], below
+    ``y0``, ends the flight where it first comes down to that height (a terminal event; status
+    ``"ok"``, the last sample the touchdown, :func:`touchdown`).
     """
+    if ground is not None and not ground < y0:
+        raise ValueError(f"ground must be below y0 = {y0:g} m; got {ground:g}")
     start = (float(V0), float(theta0), float(x0), float(y0))
     t_eval = None if dt is None else np.arange(_plan(t_end, dt, sample_bytes=5 * 8)[0] + 1) * dt
     t_final = t_end if t_eval is None else float(t_eval[-1])
     try:
-        sol = _solve(slope(glider), list(start), t_final, t_eval, rtol, atol)
+        sol = _solve(slope(glider), list(start), t_final, t_eval, rtol, atol, ground=ground)
     except _LeftModel as left:
         return _flight(glider, "dop853", start, t_end, None, None, np.zeros(1),
                        np.array(start)[:, None], _Stop(0, left.code, 0.0), evaluations=0,
                        message=(f"the solver asked for a state outside the model "
                                 f"({STATUSES[left.code]}); the arrays hold the start only"))
-    return _solved_flight(glider, start, t_end, t_final, dt, sol)
+    return _solved_flight(glider, start, t_end, t_final, dt, sol, ground)
 
 
 # 5. The steady glide, the Jacobian and its eigenvalues, at a height y (the model's own
@@ -822,9 +827,11 @@ def _stop_message(code: int, method: str, t_stop: float, dt: float, V_bad: float
 
 
 def _solve(f: Callable[..., Any], start: list[float], t_final: float, t_eval: np.ndarray | None,
-           rtol: float, atol: float, caller: str = "reference") -> Any:
-    """solve_ivp with DOP853, dense output and a terminal event where V reaches zero;
-    ``caller`` names the function whose arguments the work limit's advice may name."""
+           rtol: float, atol: float, caller: str = "reference", ground: float | None = None
+           ) -> Any:
+    """solve_ivp with DOP853, dense output and terminal events where V reaches zero and
+    (``ground`` not None) where y comes down to ``ground``; ``caller`` names the function
+    whose arguments the work limit's advice may name."""
     from scipy.integrate import solve_ivp  # here: importing scipy.integrate costs ~0.3 s
     evaluations = [0]
 
@@ -842,20 +849,31 @@ def _solve(f: Callable[..., Any], start: list[float], t_final: float, t_eval: np
     def speed(_t: float, u: np.ndarray) -> float:
         return float(u[0])
 
+    def height(_t: float, u: np.ndarray) -> float:
+        return float(u[3]) - ground
+
     speed.terminal, speed.direction = True, -1
+    height.terminal, height.direction = True, -1
+    events = [speed] if ground is None else [speed, height]
     with np.errstate(all="ignore"):
         return solve_ivp(fun, (0.0, t_final), start, method="DOP853", rtol=rtol, atol=atol,
-                         dense_output=True, events=speed, t_eval=t_eval)
+                         dense_output=True, events=events, t_eval=t_eval)
 
 
 def _solved_flight(glider: Any, start: tuple, t_end: float, t_final: float, dt: float | None,
-                   sol: Any) -> Flight:
+                   sol: Any, ground: float | None = None) -> Flight:
     """The :class:`Flight` of a finished :func:`_solve`."""
     t, states = np.asarray(sol.t, dtype=float), np.asarray(sol.y, dtype=float).reshape(4, -1)
     if sol.status == -1 and t.size == 0:  # failed before the first sample of t_eval
         t, states = np.zeros(1), np.array(start)[:, None]
     code, message = 0, _stop_message(0, "dop853", t_final, dt or t_end, 0.0, t_end)
-    if sol.status == 1:
+    if sol.status == 1 and sol.t_events[0].size == 0:  # the ground's event
+        t_hit = float(sol.t_events[1][0])
+        if t_hit > t[-1]:
+            t, states = np.append(t, t_hit), np.column_stack([states, sol.y_events[1][0]])
+        states[3, -1] = ground  # the event's root, within round-off of the ground
+        message = f"reached the ground, y = {ground:g} m, at t = {t_hit:.6g} s"
+    elif sol.status == 1:
         code, t_zero = 1, float(sol.t_events[0][0])
         if t_zero > t[-1]:
             t, states = np.append(t, t_zero), np.column_stack([states, sol.y_events[0][0]])
@@ -928,7 +946,7 @@ class Flight:
 
     @property
     def ok(self) -> bool:
-        """True when every flight reached ``t_end``."""
+        """True when every flight reached ``t_end`` (a reference with ``ground``: the ground)."""
         return bool(np.all(np.asarray(self.status) == "ok"))
 
     def member(self, index: int) -> Flight:
@@ -1502,8 +1520,9 @@ class Touchdown(NamedTuple):
 @accepts(flight=_single, ground=number("m"))
 def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
     """The first crossing of the height ``ground`` [m] from above, interpolated (never the
-    last sample): the root of y(t) on the reference's dense output, or linear between
-    the two samples around it (exact for a straight glide).
+    last sample): for a reference flown with ``ground``, its terminal event (its last
+    sample); else the root of y(t) on the reference's dense output, or linear between the
+    two samples around it (exact for a straight glide).
     """
     y = np.asarray(flight.y) - ground
     below = np.flatnonzero(y <= 0)

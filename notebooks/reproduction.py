@@ -6,7 +6,9 @@ words (:data:`VERDICTS`), the one precision rule every verdict follows (:data:`P
 :func:`agreement`), how numbers are printed so that stored outputs are the same on every CPU
 (:func:`printed`), and how a chapter shows and saves its figures (:func:`use_style`,
 :func:`describe_figure`, :func:`save_figure`, :data:`BUILD`).  The chapters import it as
-``import reproduction as rp``; the pipeline in ``tests/`` reads the ledgers it writes.
+``import reproduction as rp``; the pipeline in ``tests/`` reads the ledgers it writes, and
+takes from here where make writes (:func:`build_folder`) and the one rendering of a ledger
+table (:func:`table_markdown`), which the book's index shows as well.
 """
 
 from __future__ import annotations
@@ -37,11 +39,18 @@ __all__ = [
 BUILD_ENV = "GLIDER_BUILD"
 #: The project's build folder: everything make writes goes below it.
 PROJECT_BUILD = Path(__file__).resolve().parent.parent / "build"
+
+
+def build_folder(default: Path = PROJECT_BUILD) -> Path:
+    """Where make writes: the folder named by :data:`BUILD_ENV`, else ``default``."""
+    return Path(os.environ.get(BUILD_ENV) or default)
+
+
 #: Where notebooks write what they make (figures, ledgers): the folder named by
 #: :data:`BUILD_ENV` (make sets it: build/report's own folder for make report,
 #: build/runs/... for runs), else build/lab/, so that an interactive session never writes
 #: over the report's files.
-BUILD = Path(os.environ.get(BUILD_ENV) or PROJECT_BUILD / "lab")
+BUILD = build_folder(PROJECT_BUILD / "lab")
 #: A file stem that stays put (no '/', no leading '.').
 _FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
 
@@ -323,15 +332,21 @@ class Ledger:
         return "\n".join(lines)
 
     def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
-        lines = [HOW_TO_READ, "", "| " + " | ".join(h for h, _ in COLUMNS) + " |",
-                 "|" + "---|" * len(COLUMNS)]
-        for row in self.table():
-            cells = [row[heading] for heading, _ in COLUMNS]
-            cells[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**"
-                          for v in cells[7:9]]
-            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-        return {"text/plain": repr(self), "text/markdown": "\n".join(lines),
+        return {"text/plain": repr(self),
+                "text/markdown": f"{HOW_TO_READ}\n\n{table_markdown(self.rows)}",
                 LEDGER_MIME: self.table()}
+
+
+def table_markdown(claims: list[Claim]) -> str:
+    """The reproduction table of ``claims`` as markdown, a verdict other than "reproduced" or
+    "n/a" in bold: the one rendering of a ledger, in each chapter and on the book's index."""
+    lines = ["| " + " | ".join(h for h, _ in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    for claim in claims:
+        cells = [cell(claim) for _, cell in COLUMNS]
+        cells[7:9] = [v if v.startswith(("reproduced", "n/a")) else f"**{v}**"
+                      for v in cells[7:9]]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
 
 
 def _verdicts(limits: Agreement | None, method: float | None, converged: float | None,

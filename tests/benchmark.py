@@ -29,6 +29,7 @@ import nbformat
 import numpy as np
 
 import glider_helpers as gh
+import reproduction as rp
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -227,8 +228,7 @@ def main() -> int:
     checks += feedback_checks
     for text, ok in checks:
         print(f"{'PASS' if ok else 'MISS'}  {text}")
-    out = Path(os.environ.get("GLIDER_BUILD") or Path(__file__).resolve().parent.parent / "build")
-    out = out / "bench.json"
+    out = rp.build_folder() / "bench.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"machine": platform.machine(), "python": platform.python_version(),
                                "numpy": np.__version__, "repeats": REPEATS,
@@ -255,7 +255,7 @@ def run_notebook(notebook: Path, folder: Path, timing_cell: str = "") -> tuple[f
         nb.cells.append(nbformat.v4.new_code_cell(timing_cell))
     source, output = folder / notebook.name, folder / f"out_{notebook.name}"
     nbformat.write(nb, source)
-    env = {**os.environ, "GLIDER_BATCH": "1", "GLIDER_BUILD": str(folder / "build")}
+    env = {**os.environ, "GLIDER_BATCH": "1", rp.BUILD_ENV: str(folder / "build")}
     seconds = wall([sys.executable, "-m", "papermill", str(source), str(output), "--cwd",
                     str(ROOT / "notebooks"), "-k", "glider", "--no-progress-bar"],
                    env=env, stderr=subprocess.DEVNULL)

@@ -294,14 +294,22 @@ def relative_difference(row: dict) -> str:
     return f"{value / reference - 1:+.1%} from {row['report']} {row['unit']}"
 
 
-#: The columns of rp.COLUMNS that hold a verdict, and which one.
-VERDICT_COLUMNS = {"report's method": "method", "model": "model"}
+def ledger_html(name: str, claims: list[rp.Claim]) -> str:
+    """A chapter's ledger on the index: the chapter's own table (rp.table_markdown) as HTML,
+    each row anchored for the conclusions' links and each verdict cell classed for its colour."""
+    from bs4 import BeautifulSoup
+    from nbconvert.filters import markdown2html
 
-
-def _verdict_cell(claim: rp.Claim, which: str) -> str:
-    verdict = getattr(claim, f"{which}_verdict")
-    css = verdict.replace(" — ", "-").replace(" ", "-").replace("/", "-")
-    return f'<td class="{css}">{html.escape(claim.verdict_text(which))}</td>'
+    soup = BeautifulSoup(markdown2html(rp.table_markdown(claims)), features="html.parser")
+    verdict_columns = [k for k, (heading, _) in enumerate(rp.COLUMNS)
+                       if heading in ("report's method", "model")]
+    for row, claim in zip(soup.find("tbody").find_all("tr"), claims, strict=True):
+        row["id"] = f"{name}-{claim.id}"
+        cells = row.find_all("td")
+        for k, which in zip(verdict_columns, ("method", "model"), strict=True):
+            verdict = getattr(claim, f"{which}_verdict")
+            cells[k]["class"] = verdict.replace(" — ", "-").replace(" ", "-").replace("/", "-")
+    return str(soup)
 
 
 def write_index(build: Path) -> None:
@@ -360,15 +368,8 @@ def write_index(build: Path) -> None:
         out += [f"<span>{len(all_rows)} claims</span></p>"]
     for name, rows in chapters:
         title = chapter_title(NOTEBOOKS / f"{name}.ipynb")
-        out += [f'<h3><a href="{name}.html">{html.escape(title)}</a></h3>', "<table><tr>"]
-        out += [f"<th>{html.escape(heading)}</th>" for heading, _ in rp.COLUMNS] + ["</tr>"]
-        for row in rows:
-            claim = rp.Claim(**row)
-            cells = [(heading, cell(claim)) for heading, cell in rp.COLUMNS]
-            out.append(f'<tr id="{name}-{claim.id}">' + "".join(
-                _verdict_cell(claim, VERDICT_COLUMNS[heading]) if heading in VERDICT_COLUMNS
-                else f"<td>{html.escape(text)}</td>" for heading, text in cells) + "</tr>")
-        out.append("</table>")
+        out += [f'<h3><a href="{name}.html">{html.escape(title)}</a></h3>',
+                ledger_html(name, [rp.Claim(**row) for row in rows])]
     packages = pins()
     out += ["<h2>Environment</h2>",
             (f"<p>Python {html.escape(platform.python_version())}; packages as pinned in "

@@ -31,12 +31,14 @@ from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.paths import jupyter_runtime_dir
 from traitlets import CaselessStrEnum, default
 
+import reproduction as rp
+
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
 KERNEL = "glider"
 EXPECTED_VERDICTS = ROOT / "tests" / "expected_verdicts.json"
 #: Where make writes: build/ beside the project, or the folder named by GLIDER_BUILD.
-BUILD = Path(os.environ.get("GLIDER_BUILD") or ROOT / "build")
+BUILD = rp.build_folder()
 #: The cell metadata a stored notebook keeps.
 CELL_METADATA = ("tags", "jupyter")
 
@@ -118,7 +120,7 @@ def execute(notebook: Path, output: Path, parameters: dict[str, object], build: 
     failed = output.with_suffix(".FAILED.ipynb")
     for stale in (output, partial, failed):
         stale.unlink(missing_ok=True)
-    os.environ["GLIDER_BUILD"] = str(build)
+    os.environ[rp.BUILD_ENV] = str(build)
     os.environ["GLIDER_BATCH"] = "1"
     try:
         papermill.execute_notebook(

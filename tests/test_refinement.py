@@ -86,6 +86,21 @@ def test_touchdown_of_the_reference_uses_its_dense_output():
     assert flight.t[0] < hit.t < flight.t[-1]
 
 
+def test_a_reference_flown_to_the_ground_stops_there_with_its_touchdown():
+    glider = CIRRUS.glider(0.6)
+    whole = gh.reference(glider, 30.0, 0.0, 2000.0, y0=1000.0)
+    landed = gh.reference(glider, 30.0, 0.0, 2000.0, y0=1000.0, ground=-50.0)
+    hit = gh.touchdown(landed, ground=-50.0)
+    assert landed.status == "ok" and "reached the ground, y = -50 m" in landed.message
+    assert landed.t[-1] == hit.t and landed.y[-1] == -50.0  # the event is the last sample
+    assert landed.rhs_evaluations < whole.rhs_evaluations  # it stopped there
+    expected = gh.touchdown(whole, ground=-50.0)
+    assert hit.t == pytest.approx(expected.t, rel=1e-12)
+    assert hit.x == pytest.approx(expected.x, rel=1e-12)
+    with pytest.raises(ValueError, match="ground must be below y0 = 1000 m"):
+        gh.reference(glider, 30.0, 0.0, 2000.0, y0=1000.0, ground=1000.0)
+
+
 def test_touchdown_needs_a_landing():
     glider = CIRRUS.glider(0.6)
     with pytest.raises(ValueError, match="fly longer"):
