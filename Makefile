@@ -23,7 +23,7 @@ $(shell mkdir -p $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_RUNTIME_DIR))
 export NB P
 TOOLS := $(BIN)/python tests/notebook_tools.py
 
-.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep exercises stranger bench clean
+.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep cases exercises stranger bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -69,8 +69,11 @@ report: $(STAMP) ## Execute every notebook and render build/report/index.html (G
 run: $(STAMP) ## One notebook with parameters: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"
 	$(TOOLS) run
 
-sweep: $(STAMP) ## Table 4.1's cases and a grid of starts; writes build/sweep/summary.csv
+sweep: $(STAMP) ## The cases, two off Table 4.1, explorers at their sliders' ends, 03 over a grid of starts: build/sweep/summary.csv
 	$(TOOLS) sweep
+
+cases: $(STAMP) ## Every chapter that takes CD, CL at each of Table 4.1's four cases, side by side (CI runs it)
+	$(TOOLS) cases
 
 exercises: $(STAMP) ## Every chapter with answers=True: each check says right, and names a usual slip
 	$(TOOLS) exercises

@@ -11,12 +11,18 @@ from __future__ import annotations
 import inspect
 import math
 import numbers
+import os
 from collections.abc import Callable
 from typing import Any
 
 from glider_helpers import _describe, _kind, _real, _unattended
 
 __all__ = ["check", "explore"]
+
+#: Set (to anything but "" or "0") by ``make sweep``: an unattended explorer then also draws
+#: at each slider's two ends (the other sliders at their defaults), so that a slider range
+#: the chapter cannot draw fails the sweep instead of a reader's session.
+ENDS_ENV = "GLIDER_EXPLORE_ENDS"
 
 def explore(function: Callable[..., None], **controls: Any) -> None:
     """An ``ipywidgets.interact`` explorer, or, in unattended runs (``GLIDER_BATCH``
@@ -34,6 +40,11 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
                          "the sliders move)") from None
     if _unattended():
         function()
+        if os.environ.get(ENDS_ENV, "") not in ("", "0"):
+            for name, (low, high, *_) in controls.items():
+                for end in (low, high):
+                    print(f"Explorer at the end {name} = {end:g}:")
+                    function(**{name: end})
         names = ", ".join(controls)
         print(f"Explorer (sliders for {names}): run this cell in JupyterLab to use it.")
         return
@@ -42,16 +53,21 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     ipywidgets.interact(function, **controls)
 
 
-def check(exercise: str, answer: Any, expected: float, unit: str = "", *, rel: float = 0.01,
-          hint: str = "") -> None:
+def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
+          rel: float = 0.01, hint: str = "", undefined: str = "") -> None:
     """Say whether a reader's ``answer`` to ``exercise`` is right: within ``rel`` (relative)
     of ``expected`` [unit], which the notebook computes from the model, never types in.
 
     ``None`` is "not answered yet".  A wrong answer gets a hint: for the usual slips (the
     sign, a factor of 2, degrees for radians) which one, else ``hint``.  ``rel`` in (0, 0.2]
     keeps every slip outside the tolerance; ``expected`` must not be 0 (nothing is relative
-    to 0).
+    to 0).  ``undefined``: why this run's case has no answer (a flight with no crests to
+    measure, say); the check then says so, and ``expected`` is not read.
     """
+    if _kind("undefined", undefined, str, "a string (why there is no answer here)"):
+        print(f"Exercise {exercise}: not defined for this run -- {undefined}. With the "
+              "chapter's default parameters it is.")
+        return
     expected = _real("expected", expected, unit)
     rel = _real("rel", rel, "", above=0.0, at_most=0.2)
     slips = {"the sign": -expected, "a factor of 2": 2 * expected, "a factor of 1/2": expected / 2}

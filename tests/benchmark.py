@@ -41,7 +41,7 @@ TARGETS = {"rk4 ratio": 25.0, "euler ratio": 4.0, "batch ratio": 100.0, "referen
 #: Part 2: make report and make test as multiples of the floor, an explorer's redraw [s], and
 #: the helper's import [s] beyond importing numpy, sympy, scipy and matplotlib.
 FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "explorer s": 0.3, "import s": 1.0}
-EXPLORE_CALL = re.compile(r"gh\.explore\((\w+)")
+EXPLORE_CALL = re.compile(r"course\.explore\((\w+)")
 
 
 def appendix_c(V_init: float, th_init: float, t_end: float, t_step: float,

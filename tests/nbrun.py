@@ -31,6 +31,7 @@ from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.paths import jupyter_runtime_dir
 from traitlets import CaselessStrEnum, default
 
+import course
 import reproduction as rp
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -167,55 +168,110 @@ def command_run(_words: list[str]) -> int:
     return 0
 
 
+#: The report's Table 4.1: (C_D, C_L) [kg/m] of its four cases; case 2 is the chapters' default.
 TABLE_4_1_CASES = ((0.155, 5.746), (0.04, 1.48), (0.009, 0.1), (1.15, 1.74))
+#: Two pairs (C_D, C_L) [kg/m] off Table 4.1 but inside every chapter's slider ranges.
+OFF_TABLE_CASES = ((0.01, 0.2), (0.5, 6.0))
 SWEEP_V0 = (10.0, 20.0, 30.0, 40.0)  # m/s, the report's initial range
 SWEEP_THETA0 = tuple(round(k * math.pi / 8, 6) for k in range(-2, 3))  # rad, -pi/4 ... pi/4
 
 
+def case_chapters() -> list[str]:
+    """The chapters a case of Table 4.1 applies to: those whose parameters cell sets CD and CL."""
+    import papermill
+
+    return [path.stem for path in sorted(NOTEBOOKS.glob("*.ipynb"))
+            if {"CD", "CL"} <= set(papermill.inspect_notebook(str(path)))]
+
+
+def cases_plan() -> list[tuple[str, dict[str, object]]]:
+    """The runs of ``make cases`` (in CI): every chapter at every case of Table 4.1."""
+    return [(name, {"CD": cd, "CL": cl}) for name in case_chapters()
+            for cd, cl in TABLE_4_1_CASES]
+
+
 def sweep_plan() -> list[tuple[str, dict[str, object]]]:
-    """The runs of ``make sweep``: Table 4.1's cases, and a grid of starts."""
-    plan: list[tuple[str, dict[str, object]]] = [
-        ("04_validation", {"CD": cd, "CL": cl}) for cd, cl in TABLE_4_1_CASES
-    ]
+    """The runs of ``make sweep``: :func:`cases_plan`, two cases off the table, every chapter
+    at its defaults (each run's explorers also draw at their sliders' ends), and 03 over a
+    grid of starts."""
+    plan = cases_plan()
+    plan += [(name, {"CD": cd, "CL": cl}) for name in case_chapters() for cd, cl in OFF_TABLE_CASES]
+    plan += [(path.stem, {}) for path in sorted(NOTEBOOKS.glob("*.ipynb"))]
     plan += [("03_simulation", {"V0": v, "theta0": th}) for v in SWEEP_V0 for th in SWEEP_THETA0]
     return plan
 
 
-def command_sweep(_words: list[str]) -> int:
-    plan = sweep_plan()
-    rows = []
-    for number, (name, parameters) in enumerate(plan, 1):
-        label = run_name(name, parameters)
-        folder = BUILD / "sweep" / label
-        start = time.perf_counter()
-        error = ""
+def _sweep_run(name: str, parameters: dict[str, object], folder: Path) -> dict[str, object]:
+    """One run of a sweep, in a worker: its row of the summary."""
+    label = run_name(name, parameters)
+    start = time.perf_counter()
+    error = ""
+    try:
+        execute(NOTEBOOKS / f"{name}.ipynb", folder / label / f"{label}.ipynb", parameters,
+                folder / label)
+        status = "ok"
+    except Exception as exc:  # noqa: BLE001 -- a failed run is listed; the sweep goes on
+        status, error = "failed", " ".join(str(exc).split())[:300]
+    row: dict[str, object] = {"run": label, "notebook": name, "status": status, "error": error,
+                              "seconds": round(time.perf_counter() - start, 1),
+                              **{f"param {k}": v for k, v in parameters.items()}}
+    ledger = folder / label / "ledger" / f"{name}.json"
+    if status == "ok" and ledger.exists():
+        for claim in json.loads(ledger.read_text(encoding="utf-8")):
+            row[f"{claim['id']} {claim['claim']} ({claim['unit']})"] = claim["method"]
+    return row
+
+
+def sweep(plan: list[tuple[str, dict[str, object]]], folder: Path, command: str,
+          ends: bool = False) -> int:
+    """Execute ``plan`` side by side (one process per core; the later chapters, the longer
+    runs, first), with ``ends`` each run's explorers drawing at their sliders' ends as well;
+    write ``folder/summary.csv`` in the plan's order; 1 when a run failed."""
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
+    os.environ[course.ENDS_ENV] = "1" if ends else ""  # for the workers
+    rows: list[dict[str, object]] = []
+    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1,
+                             initializer=_leave_interrupts) as pool:
+        runs = [pool.submit(_sweep_run, name, parameters, folder)
+                for name, parameters in reversed(plan)]
         try:
-            execute(NOTEBOOKS / f"{name}.ipynb", folder / f"{label}.ipynb", parameters, folder)
-            status = "ok"
-        except Exception as exc:  # noqa: BLE001 -- a failed run is listed; the sweep goes on
-            status, error = "failed", " ".join(str(exc).split())[:300]
-        print(f"[{number}/{len(plan)}] {label}: {status} ({time.perf_counter() - start:.1f} s)",
-              flush=True)
-        row: dict[str, object] = {"run": label, "notebook": name, "status": status,
-                                  "error": error,
-                                  **{f"param {k}": v for k, v in parameters.items()}}
-        ledger = folder / "ledger" / f"{name}.json"
-        if status == "ok" and ledger.exists():
-            for claim in json.loads(ledger.read_text(encoding="utf-8")):
-                row[f"{claim['id']} {claim['claim']} ({claim['unit']})"] = claim["method"]
-        rows.append(row)
+            for run in as_completed(runs):
+                row = run.result()
+                rows.append(row)
+                print(f"[{len(rows)}/{len(plan)}] {row['run']}: {row['status']} "
+                      f"({row['seconds']} s)" + (f": {row['error']}" if row["error"] else ""),
+                      flush=True)
+        except KeyboardInterrupt:
+            for worker in multiprocessing.active_children():
+                worker.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    order = [run_name(name, parameters) for name, parameters in plan]
+    rows.sort(key=lambda row: order.index(row["run"]))
     columns: list[str] = []
     for row in rows:
         columns += [c for c in row if c not in columns]
-    summary = BUILD / "sweep" / "summary.csv"
+    summary = folder / "summary.csv"
     with summary.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         writer.writerows(rows)
-    failed = sum(row["status"] != "ok" for row in rows)
-    print(f"wrote {summary}: {len(rows)} runs, {failed} failed")
+    failed = [row["run"] for row in rows if row["status"] != "ok"]
+    print(f"make {command}: {len(rows)} runs, {len(rows) - len(failed)} finished, "
+          f"{len(failed)} failed{': ' + ', '.join(failed) if failed else ''}; "
+          f"wrote {summary.relative_to(ROOT) if summary.is_relative_to(ROOT) else summary}")
     return 1 if failed else 0
 
+
+def command_sweep(_words: list[str]) -> int:
+    """``make sweep``: :func:`sweep_plan` into build/sweep/."""
+    return sweep(sweep_plan(), BUILD / "sweep", "sweep", ends=True)
+
+
+def command_cases(_words: list[str]) -> int:
+    """``make cases``: every chapter at every case of Table 4.1 into build/cases/ (in CI)."""
+    return sweep(cases_plan(), BUILD / "cases", "cases")
 
 
 def run_all(notebooks: list[Path], folder: Path, then: object = None,

@@ -304,3 +304,45 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         **{f"published-{kind}": "Published data against our refinement"
            for kind in ("right", "wrong", "euler", "open", "contradicts")},
     }
+
+
+def test_the_cases_cover_every_chapter_that_takes_CD_and_CL_at_each_of_table_4_1():
+    import papermill
+
+    takes = {path.stem for path in NOTEBOOKS
+             if {"CD", "CL"} <= set(papermill.inspect_notebook(str(path)))}
+    plan = nbrun.cases_plan()
+    assert takes and {name for name, _ in plan} == takes
+    assert len(plan) == 4 * len(takes)
+    for name in takes:
+        cases = {(p["CD"], p["CL"]) for n, p in plan if n == name}
+        assert cases == set(nbrun.TABLE_4_1_CASES)
+    sweep = nbrun.sweep_plan()
+    assert set(map(repr, plan)) <= set(map(repr, sweep))
+    assert {name for name, p in sweep if not p} == {path.stem for path in NOTEBOOKS}
+
+
+def test_an_explorer_in_a_sweep_draws_at_every_slider_end(monkeypatch, capsys):
+    import course
+
+    drawn = []
+    monkeypatch.setenv("GLIDER_BATCH", "1")
+    monkeypatch.setenv(course.ENDS_ENV, "1")
+    course.explore(lambda a=1.0, b=2: drawn.append((a, b)), a=(0.5, 3.0, 0.5), b=(1, 8))
+    assert drawn == [(1.0, 2), (0.5, 2), (3.0, 2), (1.0, 1), (1.0, 8)]
+    monkeypatch.setenv(course.ENDS_ENV, "")
+    drawn.clear()
+    course.explore(lambda a=1.0: drawn.append(a), a=(0.5, 3.0))
+    assert drawn == [1.0]
+    assert "Explorer at the end a = 0.5" in capsys.readouterr().out
+
+
+def test_a_check_without_an_answer_for_this_case_says_so(capsys):
+    import course
+
+    course.check("3.2", 700.0, None, "m", undefined="this flight's height has 0 crest(s)")
+    out = capsys.readouterr().out
+    assert "not defined for this run -- this flight's height has 0 crest(s)" in out
+    assert "right" not in out and "not yet" not in out
+    with pytest.raises(ValueError, match="expected must be a number"):  # no reason given
+        course.check("3.2", 700.0, None, "m")
