@@ -69,14 +69,14 @@ def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Calla
             raise TypeError(f"{function.__name__} has no argument {sorted(unknown)}")
 
         @functools.wraps(function)
-        def checked(*args: Any, **kwargs: Any) -> Any:
+        def with_its_checks(*args: Any, **kwargs: Any) -> Any:
             bound = signature.bind(*args, **kwargs)
             for name, value in bound.arguments.items():
                 if name in declared:
                     bound.arguments[name] = declared[name](name, value)
             return function(*bound.args, **bound.kwargs)
 
-        return checked
+        return with_its_checks
 
     return decorate
 
@@ -433,11 +433,11 @@ def _inside(V: float, theta: float, solver: bool = False) -> None:
 
 def _guarded(f: Callable[..., Any]) -> Callable[..., Any]:
     """``f`` that first checks the state it is asked for (RK4's stages may leave the model)."""
-    def checked(V: float, theta: float, x: float, y: float) -> Any:
+    def guarded(V: float, theta: float, x: float, y: float) -> Any:
         _inside(V, theta)
         return f(V, theta, x, y)
 
-    return checked
+    return guarded
 
 
 class _Stop(NamedTuple):

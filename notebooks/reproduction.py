@@ -30,9 +30,9 @@ import glider_helpers as gh
 from glider_helpers import _NUMBER, _kind, _real
 
 __all__ = [
-    "BUILD", "COLUMNS", "HOW_TO_READ", "LEDGER_MIME", "PRECISION_RULE", "REPORT_GLIDER", "SOURCES",
-    "VERDICTS", "Claim", "Ledger", "agreement", "describe_figure", "printed", "save_figure",
-    "use_style",
+    "BUILD", "COLUMNS", "HOW_TO_READ", "KINDS", "LEDGER_MIME", "PRECISION_RULE", "REPORT_GLIDER",
+    "SOURCES", "VERDICTS", "Claim", "Ledger", "agreement", "describe_figure", "printed",
+    "save_figure", "use_style",
 ]
 
 #: The environment variable that names where notebooks write (make sets it).
@@ -66,6 +66,11 @@ VERDICTS = ("reproduced", "differs — explained", "differs — unexplained", "r
 #: Where a claim's printed value comes from: the report itself, or published data on the real
 #: glider that the refined model (05) is compared with -- never a finding about the report.
 SOURCES = ("report", "published")
+#: What a finding is, where its two verdicts alone do not say it (the book's conclusions sort
+#: by it): a "slip" of the report's own (a unit or a conversion: the printed value follows
+#: from the slip), a claim about the method that "fails" on the coupled system, or a value
+#: right to its "printed digits" whose last digits come from how the report computed it.
+KINDS = ("slip", "fails", "printed digits")
 #: The most significant digits of a printed value that a verdict compares: a double holds
 #: 15 to 17, so the 16th and later printed digits (MathCAD prints 20) cannot be reproduced.
 MAX_DIGITS = 15
@@ -160,8 +165,9 @@ class Claim:
     """One claim and its two verdicts: ``id``, ``section``, ``claim``, ``unit``, the printed
     ``report`` value, the ``rule`` it is held to, ``method`` (ours by the report's method) and
     ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from :data:`VERDICTS`),
-    their ``cause``, a ``question`` the report leaves open, a ``note``, and the ``source`` of
-    the printed value (one of :data:`SOURCES`).
+    their ``cause``, a ``question`` the report leaves open, a ``note``, the ``source`` of
+    the printed value (one of :data:`SOURCES`) and, where the verdicts alone do not say what
+    the finding is, its ``kind`` (one of :data:`KINDS`).
     """
 
     id: str
@@ -178,8 +184,10 @@ class Claim:
     question: str = ""
     note: str = ""
     source: str = "report"
+    kind: str = ""
 
     def __post_init__(self) -> None:
+        _kind("kind", self.kind, ("", *KINDS))
         _kind("method_verdict", self.method_verdict, VERDICTS)
         _kind("model_verdict", self.model_verdict, VERDICTS)
         _kind("source", self.source, SOURCES)
@@ -265,7 +273,7 @@ class Ledger:
             model_explained: tuple[float, str] | None = None, ruled_out: str = "",
             inconsistent: str = "", about_method: bool = False, given: str = "",
             question: str = "", note: str = "", applies: bool | None = None,
-            source: str = "report") -> None:
+            source: str = "report", kind: str = "") -> None:
         """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
 
         ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
@@ -277,7 +285,8 @@ class Ledger:
         ``inconsistent``: where the report contradicts itself.  ``about_method``: a claim
         about the method (a step size): the model verdict is "n/a".  ``given``: why the value
         is an input of ours (both "n/a").  ``applies`` overrides the parameter comparison for
-        a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`.
+        a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`; ``kind``: what
+        the finding is when its verdicts do not say (:data:`KINDS`).
         """
         texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
                      ruled_out=ruled_out, inconsistent=inconsistent, question=question)
@@ -298,7 +307,7 @@ class Ledger:
         self.rows = [r for r in self.rows if r.id != id] + [Claim(
             id, section, claim, unit, report if applies else None,
             limits.rule if limits and applies else "", method, converged, *verdicts, causes,
-            question, note, source)]
+            question, note, source, kind)]
 
     def counts(self) -> dict[str, dict[str, int]]:
         """Number of rows per verdict, for each of the two verdicts."""

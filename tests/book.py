@@ -245,10 +245,20 @@ def pins() -> list[tuple[str, str]]:
             not line.startswith("#")]
 
 
-#: The conclusions' sections: (title, the source of the printed values it holds, meaning).
+#: The conclusions' sections: (title, the source of the printed values it holds, meaning),
+#: each holding one kind of finding (:func:`finding`); there is no fallback.
 FINDINGS = (
     ("The report is right", "report",
      "our computation (the converged solution, where there is one) supports the printed value"),
+    ("Right to the printed digits", "report",
+     ("the model gives the printed value to the digits that carry it; the last digits are how "
+      "the report computed it (MathCAD typed sqrt(m g) as a 7-digit literal), reproduced")),
+    ("The report's own slips", "report",
+     ("a unit or a conversion slipped: the slip reproduces the printed value, and the right "
+      "value is given beside it")),
+    ("A claim about the method that fails", "report",
+     ("the step the report chose does not do on the coupled system what the report says it "
+      "does; the computation shows why")),
     ("The report differs from the model, and why", "report",
      "the model does not give the printed value; the cause"),
     ("An artefact of Euler at 1/64 s", "report",
@@ -259,26 +269,37 @@ FINDINGS = (
      ("not findings about the report: the refined model of 5 · Refinement (a drag polar fitted "
       "to Table 2.1's L/D = 37) against the manufacturer's and XCSoar's figures for the real "
       "Standard Cirrus, with the relative difference and what is left to explain it")),
+    ("Not findings: our inputs, and claims with nothing printed", "report",
+     "claims with no verdict to sort: an input of ours, or nothing the report prints"),
 )
+#: The section of each kind a claim may be given (rp.KINDS).
+KIND_SECTIONS = {"printed digits": FINDINGS[1][0], "slip": FINDINGS[2][0],
+                 "fails": FINDINGS[3][0]}
 
 
-def finding(row: dict) -> str | None:
-    """Which of FINDINGS a ledger row belongs to: by its source first, then (report's
-    claims) by its verdicts; a row with an open question goes to the questions."""
+def finding(row: dict) -> str:
+    """Which of FINDINGS a ledger row belongs to: by its source, its kind, then its verdicts.
+    A row that fits none is an error: a new kind of finding needs its own section."""
     method, model = row["method_verdict"], row["model_verdict"]
-    if method == model == "n/a" and not row.get("question"):
-        return None
     if row.get("source", "report") == "published":
-        return FINDINGS[5][0]
-    if model == "report inconsistent":
-        return FINDINGS[3][0]
+        return FINDINGS[8][0]
+    if row.get("kind") and method.startswith("differs"):  # what kind of difference it is
+        return KIND_SECTIONS[row["kind"]]
+    if "report inconsistent" in (method, model):
+        return FINDINGS[6][0]
     if row.get("question"):
-        return FINDINGS[4][0]
-    if model == "reproduced" or (model == "n/a" and method == "reproduced"):
+        return FINDINGS[7][0]
+    if method == model == "n/a":
+        return FINDINGS[9][0]
+    if method == "reproduced" and model in ("reproduced", "n/a"):
         return FINDINGS[0][0]
     if model.startswith("differs") and method == "reproduced" and "an artefact of" in row["cause"]:
-        return FINDINGS[2][0]
-    return FINDINGS[1][0]
+        return FINDINGS[5][0]
+    if model.startswith("differs"):
+        return FINDINGS[4][0]
+    raise ValueError(f"ledger row {row['id']} ({method} / {model}, kind {row.get('kind')!r}) "
+                     "fits no section of the conclusions: give it a kind (rp.KINDS) or the "
+                     "conclusions a section")
 
 
 def relative_difference(row: dict) -> str:
@@ -336,7 +357,7 @@ def write_index(build: Path) -> None:
                    f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
     out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
                       '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
-    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by where its printed '
+    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by what it is '
                'value comes from</h2>')
     for title, source, meaning in FINDINGS:
         rows = [(name, row) for name, row in all_rows if finding(row) == title]
@@ -351,14 +372,6 @@ def write_index(build: Path) -> None:
                        f"({html.escape(name)}, §{html.escape(row['section'])}) "
                        f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
                        + "</li>")
-        out.append("</ul>")
-    unsorted = [(name, row) for name, row in all_rows if finding(row) is None]
-    if unsorted:
-        out += ["<h3>Not findings</h3>", ("<p>Claims with no verdict to sort: inputs of ours, or "
-                                        "runs with other parameters.</p>"), "<ul>"]
-        out += [f'<li><a href="#{name}-{row["id"]}">{html.escape(row["id"])}</a> '
-                f"({html.escape(name)}) {html.escape(row['claim'])}: {html.escape(row['cause'])}"
-                "</li>" for name, row in unsorted]
         out.append("</ul>")
     out += ['<h2 id="ledger">Reproduction ledger</h2>',
             f'<p class="rule">Precision rule: {html.escape(rp.PRECISION_RULE)}</p>']

@@ -98,7 +98,7 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
                                                                      "differs — explained")
     assert {"id", "section", "claim", "unit", "report", "rule", "method", "converged",
             "method_verdict", "model_verdict", "cause", "question", "note",
-            "source"} == set(rows[0])
+            "source", "kind"} == set(rows[0])
 
 
 def test_text_and_markdown_show_the_rule_and_every_row():

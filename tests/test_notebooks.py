@@ -284,6 +284,10 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
                    source=source)
         ledger.add(f"{source}-contradicts", "1", "two values", "m", "1.0", 2.0,
                    inconsistent="text vs code", source=source)
+    for kind in rp.KINDS:  # a kind sorts a difference; on a row that agrees it changes nothing
+        ledger.add(f"report-{kind}", "1", kind, "m", "1.0", 2.0, explained=(1.0, "why"),
+                   kind=kind)
+        ledger.add(f"report-{kind}-agrees", "1", kind, "m", "1.0", 1.0, kind=kind)
     (tmp_path / "ledger").mkdir()
     (tmp_path / "ledger" / "05_refinement.json").write_text(
         json.dumps([dataclasses.asdict(row) for row in ledger.rows]), encoding="utf-8")
@@ -301,9 +305,26 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         "report-euler": "An artefact of Euler at 1/64 s",
         "report-contradicts": "The report contradicts itself",
         "report-open": "Questions the report leaves open",
+        "report-input": "Not findings: our inputs, and claims with nothing printed",
+        "report-slip": "The report's own slips",
+        "report-fails": "A claim about the method that fails",
+        "report-printed digits": "Right to the printed digits",
+        **{f"report-{kind}-agrees": "The report is right" for kind in rp.KINDS},
         **{f"published-{kind}": "Published data against our refinement"
-           for kind in ("right", "wrong", "euler", "open", "contradicts")},
+           for kind in ("right", "wrong", "euler", "open", "input", "contradicts")},
     }
+    differs = [item.a.text for item in soup.find(
+        "h3", string=lambda text: text.startswith("The report differs")).find_next_sibling(
+        "ul").find_all("li")]
+    assert differs == ["report-wrong"]  # only a difference from the model, with its cause
+
+
+def test_a_row_that_fits_no_section_of_the_conclusions_fails_the_build():
+    row = {"id": "Z1", "method_verdict": "differs — explained", "model_verdict": "reproduced",
+           "cause": "", "question": "", "source": "report", "kind": ""}
+    with pytest.raises(ValueError, match=r"Z1 .* fits no section of the conclusions"):
+        book.finding(row)
+    assert book.finding({**row, "kind": "fails"}) == "A claim about the method that fails"
 
 
 def test_the_cases_cover_every_chapter_that_takes_CD_and_CL_at_each_of_table_4_1():
