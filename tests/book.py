@@ -250,12 +250,13 @@ def pins() -> list[tuple[str, str]]:
 FINDINGS = (
     ("The report is right", "report",
      "our computation (the converged solution, where there is one) supports the printed value"),
-    ("Right to the printed digits", "report",
-     ("the model gives the printed value to the digits that carry it; the last digits are how "
-      "the report computed it (MathCAD typed sqrt(m g) as a 7-digit literal), reproduced")),
+    ("Right but for the last digits, which are MathCAD's literal", "report",
+     ("the model gives the printed value except in its last digits, which come from how the "
+      "report computed it (MathCAD typed sqrt(m g) as a 7-digit literal): redone with that "
+      "literal, the printed value comes back to all its digits")),
     ("The report's own slips", "report",
-     ("a unit or a conversion slipped: the slip reproduces the printed value, and the right "
-      "value is given beside it")),
+     ("a unit or a conversion slipped: redone with the slip, the printed value comes back; "
+      "ours is the value without it")),
     ("A claim about the method that fails", "report",
      ("the step the report chose does not do on the coupled system what the report says it "
       "does; the computation shows why")),
@@ -357,10 +358,13 @@ def write_index(build: Path) -> None:
                    f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
     out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
                       '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
-    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by what it is '
-               'value comes from</h2>')
+    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by what it is</h2>')
+    sections = {title: [(name, row) for name, row in all_rows if finding(row) == title]
+                for title, _, _ in FINDINGS}
     for title, source, meaning in FINDINGS:
-        rows = [(name, row) for name, row in all_rows if finding(row) == title]
+        rows = sections[title]
+        if not rows:  # a kind of finding this build does not have
+            continue
         out += [f'<h3 data-source="{source}">{html.escape(title)} ({len(rows)})</h3>',
                 f"<p>{html.escape(meaning)}.</p>", "<ul>"]
         for name, row in rows:

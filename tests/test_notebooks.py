@@ -308,7 +308,7 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         "report-input": "Not findings: our inputs, and claims with nothing printed",
         "report-slip": "The report's own slips",
         "report-fails": "A claim about the method that fails",
-        "report-printed digits": "Right to the printed digits",
+        "report-printed digits": "Right but for the last digits, which are MathCAD's literal",
         **{f"report-{kind}-agrees": "The report is right" for kind in rp.KINDS},
         **{f"published-{kind}": "Published data against our refinement"
            for kind in ("right", "wrong", "euler", "open", "input", "contradicts")},
