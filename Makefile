@@ -60,8 +60,8 @@ notebooks: $(STAMP) ## Re-execute every notebook from a clean kernel and store i
 lab: $(STAMP) ## Start JupyterLab on notebooks/
 	$(BIN)/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
-lint: $(STAMP) ## ruff over the helper, the tests and the notebooks
-	$(BIN)/ruff check glider_helpers.py tests $(NOTEBOOKS)
+lint: $(STAMP) ## ruff over the helper, the tests, the notebooks and the modules beside them
+	$(BIN)/ruff check glider_helpers.py tests notebooks/*.py $(NOTEBOOKS)
 
 report: $(STAMP) ## Execute every notebook and render build/report/index.html (GLIDER_BUILD moves build/)
 	$(TOOLS) report

@@ -358,7 +358,9 @@ def write_index(build: Path) -> None:
                    f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
     out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
                       '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
-    out.append('<h2 id="conclusions">Conclusions: every finding, sorted by what it is</h2>')
+    out += ['<h2 id="conclusions">Conclusions: every finding, sorted by what it is</h2>',
+            (f"<p>Each of the {len(all_rows)} claims of the ledger below, in the section of its "
+             "kind: a section per kind of finding, none for what fits no kind.</p>")]
     sections = {title: [(name, row) for name, row in all_rows if finding(row) == title]
                 for title, _, _ in FINDINGS}
     for title, source, meaning in FINDINGS:
