@@ -18,6 +18,26 @@ def test_closed_forms_are_what_sympy_derives():
     assert sp.simplify(M.V_eq - closed_V) == 0
 
 
+@pytest.mark.parametrize(("CD", "CL"), [*TABLE_4_1, (0.5, 6.0), (1.0, 0.5)])
+def test_the_phugoid_in_closed_form_is_the_eigenvalues(CD, CL):
+    """zeta = 3 sin|theta_eq| / (2 sqrt 2), T = 2 pi V_eq / (g sqrt(2 - 9/4 sin^2 theta_eq))."""
+    glider = gh.Glider(CD=CD, CL=CL)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    sin_glide = math.sin(-theta_eq)
+    assert gh.damping_ratio(glider) == pytest.approx(3 * sin_glide / (2 * math.sqrt(2)),
+                                                     rel=1e-12)
+    period = 2 * math.pi * V_eq / (glider.g * math.sqrt(2 - 9 / 4 * sin_glide**2))
+    assert gh.phugoid_period(glider) == pytest.approx(period, rel=1e-12)
+
+
+def test_a_glide_steeper_than_zeta_one_has_no_phugoid():
+    # zeta = 1 where sin|theta_eq| = 2 sqrt(2) / 3, i.e. C_D / C_L = 2 sqrt(2): steeper, no swing.
+    steep = gh.Glider(CD=2 * math.sqrt(2) * 1.01, CL=1.0)
+    assert gh.damping_ratio(steep) == pytest.approx(1.0, abs=1e-12)  # |lambda|'s ratio saturates
+    with pytest.raises(ValueError, match="does not oscillate"):
+        gh.phugoid_period(steep)
+
+
 @pytest.mark.parametrize(("CD", "CL"), list(TABLE_4_1))
 def test_equilibrium_is_a_fixed_point(CD, CL):
     glider = gh.Glider(CD=CD, CL=CL)
