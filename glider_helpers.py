@@ -867,19 +867,19 @@ def _solved_flight(glider: Any, start: tuple, t_end: float, t_final: float, dt: 
     if sol.status == -1 and t.size == 0:  # failed before the first sample of t_eval
         t, states = np.zeros(1), np.array(start)[:, None]
     code, message = 0, _stop_message(0, "dop853", t_final, dt or t_end, 0.0, t_end)
-    if sol.status == 1 and sol.t_events[0].size == 0:  # the ground's event
-        t_hit = float(sol.t_events[1][0])
-        if t_hit > t[-1]:
-            t, states = np.append(t, t_hit), np.column_stack([states, sol.y_events[1][0]])
-        states[3, -1] = ground  # the event's root, within round-off of the ground
-        message = f"reached the ground, y = {ground:g} m, at t = {t_hit:.6g} s"
-    elif sol.status == 1:
-        code, t_zero = 1, float(sol.t_events[0][0])
-        if t_zero > t[-1]:
-            t, states = np.append(t, t_zero), np.column_stack([states, sol.y_events[0][0]])
-        states[0, -1] = max(states[0, -1], 0.0)  # the event's root, within round-off of zero
-        message = (f"speed reaches zero at t = {t_zero:.6g} s, where the model is singular "
-                   "(dtheta/dt divides by V)")
+    if sol.status == 1:  # a terminal event: 0, the speed reaches zero; 1, the ground
+        event = 0 if sol.t_events[0].size else 1
+        t_event = float(sol.t_events[event][0])
+        if t_event > t[-1]:
+            t, states = np.append(t, t_event), np.column_stack([states, sol.y_events[event][0]])
+        if event == 1:
+            states[3, -1] = ground  # the event's root, within round-off of the ground
+            message = f"reached the ground, y = {ground:g} m, at t = {t_event:.6g} s"
+        else:
+            code = 1
+            states[0, -1] = max(states[0, -1], 0.0)  # the root, within round-off of zero
+            message = (f"speed reaches zero at t = {t_event:.6g} s, where the model is "
+                       "singular (dtheta/dt divides by V)")
     elif sol.status != 0:
         code, message = 2, f"solve_ivp failed: {sol.message}"
     return _flight(glider, "dop853", start, t_end, None, None, t, states,

@@ -23,7 +23,8 @@ import signal
 import sys
 import time
 import uuid
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import nbformat
@@ -195,7 +196,8 @@ def sweep_plan() -> list[tuple[str, dict[str, object]]]:
     at its defaults (each run's explorers also draw at their sliders' ends), and 03 over a
     grid of starts."""
     plan = cases_plan()
-    plan += [(name, {"CD": cd, "CL": cl}) for name in case_chapters() for cd, cl in OFF_TABLE_CASES]
+    chapters = dict.fromkeys(name for name, _ in plan)  # the case chapters, in order
+    plan += [(name, {"CD": cd, "CL": cl}) for name in chapters for cd, cl in OFF_TABLE_CASES]
     plan += [(path.stem, {}) for path in sorted(NOTEBOOKS.glob("*.ipynb"))]
     plan += [("03_simulation", {"V0": v, "theta0": th}) for v in SWEEP_V0 for th in SWEEP_THETA0]
     return plan
@@ -230,25 +232,18 @@ def sweep(plan: list[tuple[str, dict[str, object]]], folder: Path, command: str,
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
     os.environ[course.ENDS_ENV] = "1" if ends else ""  # for the workers
-    rows: list[dict[str, object]] = []
-    with ProcessPoolExecutor(max_workers=os.cpu_count() or 1,
-                             initializer=_leave_interrupts) as pool:
-        runs = [pool.submit(_sweep_run, name, parameters, folder)
-                for name, parameters in reversed(plan)]
-        try:
-            for run in as_completed(runs):
-                row = run.result()
-                rows.append(row)
-                print(f"[{len(rows)}/{len(plan)}] {row['run']}: {row['status']} "
-                      f"({row['seconds']} s)" + (f": {row['error']}" if row["error"] else ""),
-                      flush=True)
-        except KeyboardInterrupt:
-            for worker in multiprocessing.active_children():
-                worker.terminate()
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-    order = [run_name(name, parameters) for name, parameters in plan]
-    rows.sort(key=lambda row: order.index(row["run"]))
+    finished = []
+
+    def done(_k: int, run: Future) -> None:
+        row = run.result()
+        finished.append(row)
+        print(f"[{len(finished)}/{len(plan)}] {row['run']}: {row['status']} "
+              f"({row['seconds']} s)" + (f": {row['error']}" if row["error"] else ""),
+              flush=True)
+
+    runs = side_by_side([(_sweep_run, (name, parameters, folder))
+                         for name, parameters in reversed(plan)], done)
+    rows = [run.result() for run in reversed(runs)]  # in the plan's order
     columns: list[str] = []
     for row in rows:
         columns += [c for c in row if c not in columns]
@@ -282,23 +277,37 @@ def run_all(notebooks: list[Path], folder: Path, then: object = None,
     is ``.FAILED``)."""
     failed = []
     workers = min(len(notebooks), os.cpu_count() or 1)
-    with ProcessPoolExecutor(max_workers=workers, initializer=_leave_interrupts) as pool:
-        runs = {pool.submit(_run_one, notebook, folder, then, parameters or {}, k % workers):
-                notebook for k, notebook in enumerate(notebooks)}
+
+    def done(k: int, run: Future) -> None:
+        if run.exception() is None:
+            print(f"== {notebooks[k].stem}: executed", flush=True)
+            return
+        print(f"{notebooks[k].stem} failed: {run.exception()}", file=sys.stderr)
+        failed.append(notebooks[k])
+
+    side_by_side([(_run_one, (notebook, folder, then, parameters or {}, k % workers))
+                  for k, notebook in enumerate(notebooks)], done, workers)
+    return failed
+
+
+def side_by_side(calls: list[tuple[Callable, tuple]], done: Callable[[int, Future], None],
+                 workers: int | None = None) -> list[Future]:
+    """Run ``calls`` (function, arguments) in worker processes, one per core unless
+    ``workers``; ``done(k, future)`` as call k finishes.  Ctrl-C stops the workers at once,
+    silently (the caller says so).  Returns the futures, in the order of ``calls``."""
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
+                             initializer=_leave_interrupts) as pool:
+        runs = [pool.submit(function, *arguments) for function, arguments in calls]
+        index = {run: k for k, run in enumerate(runs)}
         try:
             for run in as_completed(runs):
-                notebook = runs[run]
-                if run.exception() is None:
-                    print(f"== {notebook.stem}: executed", flush=True)
-                    continue
-                print(f"{notebook.stem} failed: {run.exception()}", file=sys.stderr)
-                failed.append(notebook)
-        except KeyboardInterrupt:  # Ctrl-C: the workers stop at once, silently; the caller says so
+                done(index[run], run)
+        except KeyboardInterrupt:
             for worker in multiprocessing.active_children():
                 worker.terminate()
             pool.shutdown(wait=False, cancel_futures=True)
             raise
-    return failed
+    return runs
 
 
 def _leave_interrupts() -> None:
