@@ -31,8 +31,8 @@ from glider_helpers import _NUMBER, _kind, _real
 
 __all__ = [
     "BUILD", "COLUMNS", "HOW_TO_READ", "KINDS", "LEDGER_MIME", "PRECISION_RULE", "REPORT_GLIDER",
-    "SOURCES", "VERDICTS", "Claim", "Ledger", "agreement", "describe_figure", "printed",
-    "save_figure", "use_style",
+    "SOURCES", "TABLE_KEY", "VERDICTS", "Claim", "Ledger", "agreement", "describe_figure",
+    "printed", "save_figure", "use_style",
 ]
 
 #: The environment variable that names where notebooks write (make sets it).
@@ -83,25 +83,35 @@ PRECISION_RULE = (
     "within half a unit of the last significant digit of N (about 900: ± 50); a bound "
     "('<= 0.1') or a range ('36–38.5') as stated. Ours is shown to the digits the report "
     "prints, at most 12 significant (our last bits are round-off).")
-#: Shown above every reproduction table: the verdict words and the precision rule, with the
-#: link to the conclusions (the book rewrites it to its own index page).
+#: The key to every reproduction table, shown once, on the book's index (its id
+#: "how-to-read"): what the columns hold, the verdict words and the agreement rule.
 HOW_TO_READ = (
-    "> **How to read this table.** Each row holds a printed value (*report*) and two of ours: "
-    "*ours* computes the claimed quantity the report's way (its method and step, where it has "
-    "one); *converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": "
-    "nothing to compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — "
-    "explained* (it does not, and the cause says why: a computation in this notebook that "
-    "reproduces the printed value, ending \"gives\" that value, or an artefact of the report's "
-    "method, which gives it); *differs — unexplained* (the note says "
-    "what was ruled out); *report inconsistent* (the report contradicts itself, so no value can "
-    "agree); *n/a* (nothing to compare: not the report's parameters, an input of ours, or "
-    "nothing printed). The signed number after \"differs\" is ours minus the printed value "
-    "(or beyond its range); \"open:\" marks a question the report leaves open.<br>\n"
-    "> **Agrees** means within half a unit of the last printed digit (50.83: ± 0.005; at most "
-    "15 significant digits, all a double holds); \"about N\" within half a unit of N's last "
-    "significant digit (about 900: ± 50); a bound or a range as stated.<br>\n"
-    "> Every finding of the study, sorted by where its printed value comes from: the "
-    "[conclusions](../build/report/index.html#conclusions) (`make report` writes them).")
+    "**How to read the reproduction tables.** Each row holds a printed value (*report*) and two "
+    "of ours. *Ours* computes the claimed quantity the report's way (its method and step, where "
+    "it has one), unless the row's note begins \"ours:\", which says what it is instead; "
+    "*converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": nothing to "
+    "compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — explained* "
+    "(it does not, and the cause says why: a computation that reproduces the printed value from "
+    "something other than that value, ending \"gives\" the value it gets, or an artefact of the "
+    "report's method, which gives it); *differs — unexplained* (the note says what was ruled "
+    "out); *report inconsistent* (the report contradicts itself, so no value can agree); *n/a* "
+    "(nothing to compare: not the report's parameters, an input, nothing printed, or - in the "
+    "model column - a claim about the method, such as a step size, which the model does not "
+    "have). The signed number after \"differs\" is ours minus the printed value (or beyond its "
+    "range); \"open:\" marks a question the report leaves open; \"weak test\" marks a printed "
+    "value so loose (\"about 100\") that its rule admits 10 % or more either way, so that "
+    "agreeing says little.\n\n"
+    "**Agrees** means within half a unit of the last printed digit (50.83: ± 0.005; at most 15 "
+    "significant digits, all a double holds); \"about N\" within half a unit of N's last "
+    "significant digit (about 900: ± 50); a bound or a range as stated.")
+#: The one line above every chapter's table: where the key and the sorted findings are.
+TABLE_KEY = (
+    "> The key to this table (what *ours* is, the verdict words, when a value agrees) is on "
+    "the [report's index](../build/report/index.html#how-to-read); every finding, sorted by "
+    "what it is, in its [conclusions](../build/report/index.html#conclusions) (`make report` "
+    "writes both).")
+#: A printed value whose rule admits at least this fraction of it either way is a weak test.
+WEAK_TEST = 0.1
 #: The display bundle's machine-readable rows (a vendor type: JupyterLab's JSON viewer
 #: would otherwise take the place of the table).
 LEDGER_MIME = "application/vnd.glider.ledger+json"
@@ -166,8 +176,9 @@ class Claim:
     ``report`` value, the ``rule`` it is held to, ``method`` (ours by the report's method) and
     ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from :data:`VERDICTS`),
     their ``cause``, a ``question`` the report leaves open, a ``note``, the ``source`` of
-    the printed value (one of :data:`SOURCES`) and, where the verdicts alone do not say what
-    the finding is, its ``kind`` (one of :data:`KINDS`).
+    the printed value (one of :data:`SOURCES`), where the verdicts alone do not say what
+    the finding is, its ``kind`` (one of :data:`KINDS`), and ``ours``: what our numbers are
+    when they are not the claimed quantity computed the report's way.
     """
 
     id: str
@@ -185,6 +196,7 @@ class Claim:
     note: str = ""
     source: str = "report"
     kind: str = ""
+    ours: str = ""
 
     def __post_init__(self) -> None:
         _kind("kind", self.kind, ("", *KINDS))
@@ -201,7 +213,7 @@ class Claim:
         """``value`` [unit] to the digits the report prints ("-" when there is none)."""
         if self.report:
             return agreement(self.report).shown(value)
-        return "-" if value is None else f"{value:.6f}"
+        return "-" if value is None else f"{value:.6g}"
 
     @gh.accepts(which=gh.one_of("method", "model"))
     def verdict_text(self, which: str) -> str:
@@ -216,10 +228,23 @@ class Claim:
                        else min(max(value, limits.low), limits.high))
         return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
 
+    def weak(self) -> str:
+        """"weak test: ..." when the printed value's rule admits :data:`WEAK_TEST` of it or
+        more either way ("about 100": ± 50) and ours agrees with it, else ""."""
+        limits = agreement(self.report) if self.report else None
+        if (limits is None or not limits.centre
+                or "reproduced" not in (self.method_verdict, self.model_verdict)):
+            return ""
+        spread = (limits.high - limits.low) / 2 / abs(limits.centre)
+        return (f"weak test: {limits.rule} admits {spread:.0%} either way"
+                if spread >= WEAK_TEST else "")
+
     def remarks(self) -> str:
-        """The cause, the open question and the note, as the tables show them."""
-        return "; ".join(filter(None, (self.cause, self.question and f"open: {self.question}",
-                                       self.note)))
+        """What ours is (when not the report's way), the cause, the open question, the note and
+        whether the test is weak, as the tables show them."""
+        return "; ".join(filter(None, (self.ours and f"ours: {self.ours}", self.cause,
+                                       self.question and f"open: {self.question}", self.note,
+                                       self.weak())))
 
 
 #: The columns of every reproduction table, once: heading, and the cell of a claim.
@@ -273,7 +298,7 @@ class Ledger:
             model_explained: tuple[float, str] | None = None, ruled_out: str = "",
             inconsistent: str = "", about_method: bool = False, given: str = "",
             question: str = "", note: str = "", applies: bool | None = None,
-            source: str = "report", kind: str = "") -> None:
+            source: str = "report", kind: str = "", ours: str = "") -> None:
         """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
 
         ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
@@ -286,10 +311,11 @@ class Ledger:
         about the method (a step size): the model verdict is "n/a".  ``given``: why the value
         is an input of ours (both "n/a").  ``applies`` overrides the parameter comparison for
         a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`; ``kind``: what
-        the finding is when its verdicts do not say (:data:`KINDS`).
+        the finding is when its verdicts do not say (:data:`KINDS`); ``ours``: what ours is
+        when it is not the claimed quantity computed the report's way.
         """
         texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
-                     ruled_out=ruled_out, inconsistent=inconsistent, question=question)
+                     ruled_out=ruled_out, inconsistent=inconsistent, question=question, ours=ours)
         for name, text in (*texts.items(), ("source", source)):
             _kind(name, text, SOURCES if name == "source" else str, "a string")
         limits = None if report is None else agreement(report)
@@ -307,7 +333,7 @@ class Ledger:
         self.rows = [r for r in self.rows if r.id != id] + [Claim(
             id, section, claim, unit, report if applies else None,
             limits.rule if limits and applies else "", method, converged, *verdicts, causes,
-            question, note, source, kind)]
+            question, note, source, kind, ours)]
 
     def counts(self) -> dict[str, dict[str, int]]:
         """Number of rows per verdict, for each of the two verdicts."""
@@ -342,7 +368,7 @@ class Ledger:
 
     def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
         return {"text/plain": repr(self),
-                "text/markdown": f"{HOW_TO_READ}\n\n{table_markdown(self.rows)}",
+                "text/markdown": f"{TABLE_KEY}\n\n{table_markdown(self.rows)}",
                 LEDGER_MIME: self.table()}
 
 
@@ -374,7 +400,7 @@ def _verdicts(limits: Agreement | None, method: float | None, converged: float |
     for value, is_model in ((method, False), (converged, True)):
         reason = model_explained if is_model and model_explained else explained
         if is_model and about_method:
-            verdict, cause = "n/a", "model: n/a, a claim about the method (its step)"
+            verdict, cause = "n/a", ""  # the key says why: the model has no step
         elif value is None:
             verdict, cause = "n/a", ""
         elif limits.low <= value <= limits.high:

@@ -40,6 +40,7 @@ CITATION = (
 CSS = """
 .citation { font-style: italic; }
 .tally { color: #555; font-size: 0.9em; }
+.key { border-left: 3px solid #999; padding: 0 1em; background: #f6f6f6; }
 body { font-family: system-ui, sans-serif; max-width: 75em; margin: 2em auto; padding: 0 1em; }
 table { border-collapse: collapse; width: 100%; font-size: 0.9em; margin-bottom: 1.5em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; text-align: left; vertical-align: top; }
@@ -255,11 +256,12 @@ FINDINGS = (
       "report computed it (MathCAD typed sqrt(m g) as a 7-digit literal): redone with that "
       "literal, the printed value comes back to all its digits")),
     ("The report's own slips", "report",
-     ("a unit or a conversion slipped: redone with the slip, the printed value comes back; "
-      "ours is the value without it")),
+     ("a unit or a conversion slipped: redone with the slip the printed value comes back, or "
+      "the printed value contradicts the report's own data; ours is the value without the "
+      "slip")),
     ("A claim about the method that fails", "report",
-     ("the step the report chose does not do on the coupled system what the report says it "
-      "does; the computation shows why")),
+     ("a step the report chose does not do what the report says it does (on the coupled "
+      "system, or across the C_L it uses); the computation shows why")),
     ("The report differs from the model, and why", "report",
      "the model does not give the printed value; the cause"),
     ("An artefact of Euler at 1/64 s", "report",
@@ -284,7 +286,7 @@ def finding(row: dict) -> str:
     method, model = row["method_verdict"], row["model_verdict"]
     if row.get("source", "report") == "published":
         return FINDINGS[8][0]
-    if row.get("kind") and method.startswith("differs"):  # what kind of difference it is
+    if row.get("kind") and method not in ("reproduced", "n/a"):  # what kind of finding it is
         return KIND_SECTIONS[row["kind"]]
     if "report inconsistent" in (method, model):
         return FINDINGS[6][0]
@@ -301,6 +303,63 @@ def finding(row: dict) -> str:
     raise ValueError(f"ledger row {row['id']} ({method} / {model}, kind {row.get('kind')!r}) "
                      "fits no section of the conclusions: give it a kind (rp.KINDS) or the "
                      "conclusions a section")
+
+
+def _off(row: dict, column: str = "method") -> str:
+    """How far ours (``column``: "method" or "converged") lies from the printed value, as the
+    tables show it ("+165 m")."""
+    claim = rp.Claim(**row)
+    text = claim.verdict_text("method" if column == "method" else "model")
+    return text[text.index("(") + 1:-1] if "(" in text else ""
+
+
+def _shown(row: dict, column: str = "method") -> str:
+    """Ours (``column``) to the printed digits, with the unit."""
+    return f"{rp.Claim(**row).shown(row[column])} {row['unit']}".rstrip(" -")
+
+
+#: What a reader of the index alone should take away: (the ids of the rows a finding rests
+#: on, the verdict column that carries it, the sentence from those rows' own numbers). A
+#: sentence is shown only while every row it rests on still differs in that column.
+KEY_FINDINGS = (
+    (("F42", "F43"), "method", lambda F42, F43: (
+        "§4.4 prints the end state of another flight: its x and y at 2000 s are not those of "
+        f"the start it states (ours minus printed: {_off(F42)} in x, {_off(F43)} in y) but of "
+        f"the phase-plane start of Table 4.2 — {F42['cause'].split(': gives')[0]}.")),
+    (("S0", "D5"), "method", lambda S0, D5: (
+        f"Two slips of units: 0.001 rad is {_shown(S0)}, not {S0['report']}°; and the "
+        f"'maximum' C_L of {D5['report'].removeprefix('about ')} kg/m is a dimensionless "
+        f"c_L,max quoted as kg/m (times 1/2 rho S it is {_shown(D5)}), which the report's own "
+        "typical speed contradicts.")),
+    (("S6c", "S9", "S10", "S11"), "method", lambda S6c, S9, S10, S11: (
+        f"The steps fail on the coupled flight: the speed study's 1/4 s is beyond Euler's "
+        f"stability limit on the phugoid (its V error {_shown(S6c)}, against 0.1 m/s), and the "
+        f"report's 1/64 s misses its own targets ({_shown(S9)} and {_shown(S10)} against 0.1 "
+        f"m/s and 0.001 rad); Euler needs 1/{1 / S11['method']:.0f} s.")),
+    (("P1V", "P2V", "P3V"), "model", lambda *peaks: (
+        "§4.5's velocity peaks are Euler's: Euler at 1/64 s gives the printed digits, the "
+        "converged flight's peaks are lower by "
+        f"{_off(peaks[0], 'converged').lstrip('-')} to {_off(peaks[-1], 'converged').lstrip('-')}"
+        " — artefacts of the method, not the model.")),
+    (("S3b",), "method", lambda S3b: (
+        "§3.1.1 sizes the step on a false premise: the largest C_L does not give the largest "
+        f"angle error, the smallest does ({_shown(S3b)}, above the 0.001 rad target), so its "
+        "own procedure would not pick 1/64 s.")),
+)
+
+
+def key_findings(all_rows: list[tuple[str, dict]]) -> list[str]:
+    """The index's key findings (:data:`KEY_FINDINGS`) as HTML list items, each linked to its
+    rows; a finding whose rows are missing or no longer differ is left out."""
+    by_id = {row["id"]: (name, row) for name, row in all_rows}
+    items = []
+    for ids, column, sentence in KEY_FINDINGS:
+        if not all(i in by_id and by_id[i][1][f"{column}_verdict"] not in ("reproduced", "n/a")
+                   for i in ids):
+            continue
+        links = ", ".join(f'<a href="#{by_id[i][0]}-{i}">{i}</a>' for i in ids)
+        items.append(f"<li>{html.escape(sentence(*(by_id[i][1] for i in ids)))} ({links})</li>")
+    return items
 
 
 def relative_difference(row: dict) -> str:
@@ -357,7 +416,12 @@ def write_index(build: Path) -> None:
                    f"</a> — {html.escape(chapter_summary(notebook))}"
                    f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
     out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
-                      '<a href="#ledger">reproduction ledger</a> lists every claim.</p>')]
+                      '<a href="#ledger">reproduction ledger</a> lists every claim; '
+                      '<a href="#how-to-read">how to read</a> its tables.</p>')]
+    findings = key_findings(all_rows)
+    if findings:
+        out += ['<h2 id="key-findings">What the report gets wrong, in brief</h2>', "<ul>",
+                *findings, "</ul>"]
     out += ['<h2 id="conclusions">Conclusions: every finding, sorted by what it is</h2>',
             (f"<p>Each of the {len(all_rows)} claims of the ledger below, in the section of its "
              "kind: a section per kind of finding, none for what fits no kind.</p>")]
@@ -370,7 +434,8 @@ def write_index(build: Path) -> None:
         out += [f'<h3 data-source="{source}">{html.escape(title)} ({len(rows)})</h3>',
                 f"<p>{html.escape(meaning)}.</p>", "<ul>"]
         for name, row in rows:
-            why = row["question"] or row["cause"] or row["note"]
+            why = "; ".join(filter(None, (row["question"] or row["cause"] or row["note"],
+                                          rp.Claim(**row).weak())))
             if source == "published":
                 why = "; ".join(filter(None, (relative_difference(row), row["cause"], row["note"])))
             out.append(f'<li data-source="{html.escape(row.get("source", "report"))}">'
@@ -379,8 +444,10 @@ def write_index(build: Path) -> None:
                        f"{html.escape(row['claim'])}" + (f": {html.escape(why)}" if why else "")
                        + "</li>")
         out.append("</ul>")
+    from nbconvert.filters import markdown2html
+
     out += ['<h2 id="ledger">Reproduction ledger</h2>',
-            f'<p class="rule">Precision rule: {html.escape(rp.PRECISION_RULE)}</p>']
+            f'<div id="how-to-read" class="key">{markdown2html(rp.HOW_TO_READ)}</div>']
     for which, label in (("method", "report's method"), ("model", "model (converged)")):
         out += [f'<p class="counts"><span>{html.escape(label)}:</span>']
         out += [f"<span>{n} {html.escape(v)}</span>" for v, n in counts[which].items()]

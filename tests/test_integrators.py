@@ -202,4 +202,4 @@ def test_euler_is_the_report_appendix_c_loop(glider):
     euler = gh.simulate(glider, 30.0, -0.1, 600.0, 1 / 64)
     for k, name in enumerate(("V", "theta", "x", "y")):
         difference = np.max(np.abs(getattr(euler, name) - report[k]))
-        assert difference <= 1e-10 * np.max(np.abs(report[k])), name
+        assert difference <= 1e-12 * np.max(np.abs(report[k])), name  # round-off only

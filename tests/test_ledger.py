@@ -98,7 +98,7 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
                                                                      "differs — explained")
     assert {"id", "section", "claim", "unit", "report", "rule", "method", "converged",
             "method_verdict", "model_verdict", "cause", "question", "note",
-            "source", "kind"} == set(rows[0])
+            "source", "kind", "ours"} == set(rows[0])
 
 
 def test_text_and_markdown_show_the_rule_and_every_row():
@@ -109,9 +109,10 @@ def test_text_and_markdown_show_the_rule_and_every_row():
     text, markdown = bundle["text/plain"], bundle["text/markdown"]
     assert "2 claims (report's method: 1 reproduced, 1 differs — unexplained; model: 2 n/a)" in text
     assert rp.PRECISION_RULE in text
-    assert markdown.startswith(rp.HOW_TO_READ)  # the verdict words and the rule, linked
+    assert markdown.startswith(rp.TABLE_KEY)  # one line linking the key on the index
+    assert "index.html#how-to-read" in markdown and rp.HOW_TO_READ not in markdown
     assert "differs — unexplained (+2 m)" in text
-    assert markdown.count("\n") == rp.HOW_TO_READ.count("\n") + 5
+    assert markdown.count("\n") == rp.TABLE_KEY.count("\n") + 5
     assert "second \\| piped" in markdown
     assert "**differs — unexplained (+2 m)**" in markdown
 
@@ -229,3 +230,21 @@ def test_verdict_text_knows_its_two_columns():
 def test_the_last_printed_digit_sets_the_tolerance(printed, low, high):
     limits = rp.agreement(printed)
     assert (limits.low, limits.high) == pytest.approx((low, high), rel=1e-8)  # and a slack
+
+
+def test_a_loose_printed_value_is_marked_a_weak_test_only_where_ours_agrees():
+    ledger = rp.Ledger("t")
+    ledger.add("loose", "1", "c", "m", "about 100", 82.0)  # about 100: ± 50, half the value
+    ledger.add("tight", "1", "c", "m", "about 900", 929.0)  # ± 50 is 6 %
+    ledger.add("missed", "1", "c", "m", "about 100", 182.0)
+    remarks = {row.id: row.remarks() for row in ledger.rows}
+    assert remarks["loose"] == "weak test: about ± 50 admits 50% either way"
+    assert "weak test" not in remarks["tight"] and "weak test" not in remarks["missed"]
+
+
+def test_what_ours_is_leads_the_remarks_and_a_method_claim_needs_no_model_cause():
+    ledger = rp.Ledger("t")
+    ledger.add("a", "1", "step", "s", "0.25", 0.25, about_method=True, ours="the step alone",
+               note="n")
+    row = ledger.rows[0]
+    assert (row.model_verdict, row.remarks()) == ("n/a", "ours: the step alone; n")

@@ -288,6 +288,8 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         ledger.add(f"report-{kind}", "1", kind, "m", "1.0", 2.0, explained=(1.0, "why"),
                    kind=kind)
         ledger.add(f"report-{kind}-agrees", "1", kind, "m", "1.0", 1.0, kind=kind)
+        ledger.add(f"report-{kind}-contradicts", "1", kind, "m", "1.0", 2.0, kind=kind,
+                   inconsistent="the report's own data say otherwise")
     (tmp_path / "ledger").mkdir()
     (tmp_path / "ledger" / "05_refinement.json").write_text(
         json.dumps([dataclasses.asdict(row) for row in ledger.rows]), encoding="utf-8")
@@ -310,6 +312,7 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         "report-fails": "A claim about the method that fails",
         "report-printed digits": "Right but for the last digits, which are MathCAD's literal",
         **{f"report-{kind}-agrees": "The report is right" for kind in rp.KINDS},
+        **{f"report-{kind}-contradicts": book.KIND_SECTIONS[kind] for kind in rp.KINDS},
         **{f"published-{kind}": "Published data against our refinement"
            for kind in ("right", "wrong", "euler", "open", "input", "contradicts")},
     }
@@ -317,6 +320,23 @@ def test_the_conclusions_hold_each_source_in_its_own_sections(tmp_path):
         "h3", string=lambda text: text.startswith("The report differs")).find_next_sibling(
         "ul").find_all("li")]
     assert differs == ["report-wrong"]  # only a difference from the model, with its cause
+
+
+def test_the_key_findings_quote_their_rows_and_go_when_a_row_stops_differing():
+    import dataclasses
+
+    import reproduction as rp
+
+    def rows(premise_difference):
+        ledger = rp.Ledger("02_step_size")
+        ledger.add("S3b", "3.1.1", "premise", "rad", "<= 0.001", 0.001 + premise_difference,
+                   about_method=True, explained=(0.00076, "sized at the largest C_L"))
+        return [("02_step_size", dataclasses.asdict(row)) for row in ledger.rows]
+
+    (item,) = book.key_findings(rows(7e-5))
+    assert "(0.00107 rad, above the 0.001 rad target)" in item
+    assert item.endswith('(<a href="#02_step_size-S3b">S3b</a>)</li>')
+    assert book.key_findings(rows(-1e-4)) == []  # it agrees now: the finding is not shown
 
 
 def test_a_row_that_fits_no_section_of_the_conclusions_fails_the_build():
