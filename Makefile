@@ -32,7 +32,11 @@ $(STAMP): environment.txt
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
 	@# The lock lists every package: --no-deps installs exactly it (see environment.txt).
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -r environment.txt
+	@echo "make setup: creating .venv from environment.txt, $$(grep -c '==' environment.txt) pinned packages (one to two minutes; pip names each as it installs it)"
+	set -o pipefail; $(BIN)/python -m pip install --progress-bar off --disable-pip-version-check --no-deps -r environment.txt | grep --line-buffered -E '^(Collecting|Successfully installed)' | sed -u 's/^Collecting /  installing /'
+	@# JupyterLab on an offline machine: no news or update checks (make lab).
+	mkdir -p $(VENV)/share/jupyter/lab/settings
+	printf '%s\n' '{"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": false}}' > $(VENV)/share/jupyter/lab/settings/overrides.json
 	$(BIN)/python -m ipykernel install --sys-prefix --name $(KERNEL) --display-name "Python (glider)"
 	@# Put the project folder (the helper) and notebooks/ (the chapters' modules) on the venv's path.
 	$(BIN)/python -c 'import site, sys; open(site.getsitepackages()[0] + "/glider_project.pth", "w").write(sys.argv[1] + "\n" + sys.argv[1] + "/notebooks\n")' "$(CURDIR)"
@@ -44,6 +48,7 @@ test: $(STAMP) ## Unit tests and nbval over the stored outputs under the round-o
 	@# The two share nothing, so they run at once (one core each is enough for either to
 	@# keep the other busy); each one's output is printed whole when it finishes.
 	$(MAKE) --no-print-directory -j2 --output-sync=target test-unit test-probe
+	@echo "make test: passed -- the unit tests, and every stored notebook output again under the round-off probe"
 
 test-unit: $(STAMP) ## pytest over tests/, one worker per core
 	$(BIN)/python -m pytest -n auto
@@ -57,8 +62,9 @@ test-probe: $(STAMP) ## nbval with the last bits of the arithmetic moved: every 
 notebooks: $(STAMP) ## Re-execute every notebook from a clean kernel and store it (a failure stores none)
 	$(TOOLS) notebooks
 
-lab: $(STAMP) ## Start JupyterLab on notebooks/
-	$(BIN)/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
+lab: $(STAMP) ## Start JupyterLab on notebooks/ (kernels on IPC sockets, the stored notebooks trusted)
+	$(BIN)/jupyter trust $(NOTEBOOKS) > /dev/null
+	$(BIN)/jupyter lab --notebook-dir=notebooks --KernelManager.transport=ipc $(if $(filter 0,$(shell id -u)),--allow-root)
 
 lint: $(STAMP) ## ruff over the helper, the tests, the notebooks and the modules beside them
 	$(BIN)/ruff check glider_helpers.py tests notebooks/*.py $(NOTEBOOKS)

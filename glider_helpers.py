@@ -43,6 +43,7 @@ from sympy.printing.pycode import PythonCodePrinter
 __all__ = [
     "LABELS", "MODEL", "PARAMETERS", "RHO_SEA_LEVEL", "DragPolar", "Flight", "Glider",
     "Parameter", "Sailplane", "amplification_factor", "damping_ratio", "derive_model",
+    "describe_glide",
     "eigenvalues", "equilibrium", "euler_step", "fit_damped_oscillation", "frozen_equation",
     "glider_class", "halve_until", "jacobian", "lumped", "mark_vertical_exaggeration",
     "max_errors", "observed_order", "oscillation_period", "phugoid_period",
@@ -1105,6 +1106,19 @@ def damping_ratio(glider: Any, y: float = 0.0) -> float:
     ``y`` [m]."""
     lam = eigenvalues(glider, y)[0]
     return float(-lam.real / abs(lam))
+
+
+@accepts(glider=GLIDER)
+def describe_glide(glider: Any) -> str:
+    """The glider's steady glide and phugoid in words, as an explorer's title shows them:
+    V_eq [m/s and km/h], theta_eq [rad], and the phugoid's period [s] and damping ratio [-]
+    (or that it does not oscillate)."""
+    V_eq, theta_eq = equilibrium(glider)
+    text = f"steady glide {V_eq:.1f} m/s ({3.6 * V_eq:.0f} km/h) at {theta_eq + 0.0:.3g} rad"
+    if eigenvalues(glider)[0].imag > 0:
+        return (f"{text}; phugoid period {phugoid_period(glider):.1f} s, damping ratio "
+                f"{damping_ratio(glider):.2g}")
+    return f"{text}; no phugoid (real eigenvalues)"
 
 
 @accepts(method=one_of(*METHODS), z=lambda name, value: _complex_numbers(name, value, 1e60))

@@ -17,12 +17,17 @@ from typing import Any
 
 from glider_helpers import _describe, _kind, _real, _unattended
 
-__all__ = ["check", "explore"]
+__all__ = ["UNIT_SLIPS", "USUAL_SLIPS", "check", "explore"]
 
 #: Set (to anything but "" or "0") by ``make sweep``: an unattended explorer then also draws
 #: at each slider's two ends (the other sliders at their defaults), so that a slider range
 #: the chapter cannot draw fails the sweep instead of a reader's session.
 ENDS_ENV = "GLIDER_EXPLORE_ENDS"
+#: Set by ``make report``: an unanswered check also prints the model's answer, which the book
+#: shows inside the exercise's collapsed "Show the answer" (the stored notebooks never do).
+ANSWERS_ENV = "GLIDER_SHOW_ANSWERS"
+#: How that line begins, for the book to find it.
+MODEL_ANSWER = "The model's answer:"
 
 def explore(function: Callable[..., None], **controls: Any) -> None:
     """An ``ipywidgets.interact`` explorer, or, in unattended runs (``GLIDER_BATCH``
@@ -53,16 +58,35 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     ipywidgets.interact(function, **controls)
 
 
+#: The usual slips every check names, as factors of the right answer.
+USUAL_SLIPS = {"the sign": -1.0, "a factor of 2": 2.0, "a factor of 1/2": 0.5}
+#: The unit slip an answer in each unit invites: what the check says, and the factor that
+#: turns the right answer into the slipped one (the answer given in the other unit).
+UNIT_SLIPS = {
+    "m/s": ("the unit: that is km/h, the answer is in m/s", 3.6),
+    "km/h": ("the unit: that is m/s, the answer is in km/h", 1 / 3.6),
+    "m": ("the unit: that is km, the answer is in m", 1e-3),
+    "s": ("the unit: that is minutes, the answer is in seconds", 1 / 60),
+    "rad": ("the unit: that is degrees, the answer is in radians", 180 / math.pi),
+}
+
+
 def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
-          rel: float = 0.01, hint: str = "", undefined: str = "") -> None:
+          rel: float = 0.01, hint: str = "", undefined: str = "",
+          slips: dict[str, float] | None = None, why: str = "") -> None:
     """Say whether a reader's ``answer`` to ``exercise`` is right: within ``rel`` (relative)
     of ``expected`` [unit], which the notebook computes from the model, never types in.
 
-    ``None`` is "not answered yet".  A wrong answer gets a hint: for the usual slips (the
-    sign, a factor of 2, degrees for radians) which one, else ``hint``.  ``rel`` in (0, 0.2]
-    keeps every slip outside the tolerance; ``expected`` must not be 0 (nothing is relative
-    to 0).  ``undefined``: why this run's case has no answer (a flight with no crests to
-    measure, say); the check then says so, and ``expected`` is not read.
+    ``None`` is "not answered yet".  A wrong answer that is a known slip is told which one:
+    the sign, a factor of 2 or 1/2 (:data:`USUAL_SLIPS`), the other unit (:data:`UNIT_SLIPS`)
+    and the exercise's own ``slips`` (what went wrong: the wrong answer it gives [unit],
+    computed by the chapter: the start values for the steady ones, the other case, log10 for
+    ln, ...).  Any other wrong answer gets ``hint``, which points at the step, never at the
+    answer's formula.  A right answer is shown with the model's value and ``why``, the one
+    line the exercise was for.  ``rel`` in (0, 0.2] keeps every slip outside the tolerance;
+    ``expected`` must not be 0 (nothing is relative to 0).  ``undefined``: why this run's
+    case has no answer (a flight with no crests to measure, say); the check then says so, and
+    ``expected`` is not read.
     """
     if _kind("undefined", undefined, str, "a string (why there is no answer here)"):
         print(f"Exercise {exercise}: not defined for this run -- {undefined}. With the "
@@ -70,18 +94,27 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
         return
     expected = _real("expected", expected, unit)
     rel = _real("rel", rel, "", above=0.0, at_most=0.2)
-    slips = {"the sign": -expected, "a factor of 2": 2 * expected, "a factor of 1/2": expected / 2}
-    if unit == "rad":
-        slips["the unit: that is degrees, the answer is in radians"] = math.degrees(expected)
+    _kind("why", why, str, "a string (what the exercise shows)")
+    _kind("slips", slips, dict | type(None), "a dict of wrong answers by what went wrong")
+    known = {name: factor * expected for name, factor in USUAL_SLIPS.items()}
+    if unit in UNIT_SLIPS:
+        name, factor = UNIT_SLIPS[unit]
+        known[name] = factor * expected
+    for name, wrong in (slips or {}).items():
+        known[_kind("slips", name, str, "what went wrong, as a string")] = _real(
+            f"slips[{name!r}]", wrong, unit)
 
-    def near(value: float) -> bool:
-        return abs(value - expected) <= rel * abs(expected)
+    def near(value: float, target: float) -> bool:
+        return abs(value - target) <= rel * abs(target)
 
     if expected == 0:
         raise ValueError(f"exercise {exercise}: expected must not be 0 (rel is relative to it)")
     if answer is None:
         print(f"Exercise {exercise}: not answered yet -- write your answer above, then run both "
               "cells.")
+        if os.environ.get(ANSWERS_ENV, "") not in ("", "0"):
+            model = f"{expected:.6g} {unit}".rstrip()
+            print(f"{MODEL_ANSWER} {model}." + (f" {why}" if why else ""))
         return
     try:
         value = _real("answer", answer, unit)
@@ -89,12 +122,33 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
         print(f"Exercise {exercise}: not yet -- the answer must be a finite number, without "
               f"quotes; got {_describe(answer)}.")
         return
-    slip = next((name for name, wrong in slips.items()
-                 if abs(value - wrong) <= rel * abs(wrong)), None)
-    if near(value):
-        print(f"Exercise {exercise}: right ({f'{value:.4g} {unit}'.rstrip()}, within "
-              f"{100 * rel:g} % of the model).")
+    slip = _nearest_slip(value, expected, known, rel)
+    if near(value, expected):
+        shown = f"{value:.4g} {unit}".rstrip()
+        model = f"{expected:.6g} {unit}".rstrip()
+        print(f"Exercise {exercise}: right ({shown}; the model's value is {model}, within "
+              f"{100 * rel:g} %)." + (f" {why}" if why else ""))
     elif slip:
         print(f"Exercise {exercise}: not yet -- check {slip}.")
     else:
         print(f"Exercise {exercise}: not yet -- {hint or 'go through the steps above again.'}")
+
+
+#: How far a rounded slip may lie from its exact value and still be named (relative), where
+#: the exercise's own tolerance is tighter: a student rounds a slip as they round an answer.
+SLIP_ROUNDING = 0.01
+
+
+def _nearest_slip(value: float, expected: float, known: dict[str, float],
+                  rel: float) -> str | None:
+    """The known slip ``value`` is, or None: the nearest one within its window, ``rel`` or
+    :data:`SLIP_ROUNDING` wide but never reaching halfway to the right answer."""
+    matches = []
+    for name, wrong in known.items():
+        if wrong == 0:
+            continue
+        distance = abs(value - wrong) / abs(wrong)
+        window = max(rel, min(SLIP_ROUNDING, 0.5 * abs(wrong - expected) / abs(wrong)))
+        if distance <= window:
+            matches.append((distance, name))
+    return min(matches)[1] if matches else None

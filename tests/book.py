@@ -10,6 +10,7 @@ import csv
 import dataclasses
 import html
 import json
+import os
 import platform
 import re
 import shutil
@@ -22,6 +23,7 @@ import nbformat
 from nbcheck import ledger_verdicts, verdict_changes
 from nbrun import BUILD, NOTEBOOKS, ROOT, run_all
 
+import course
 import reproduction as rp
 
 SUMMARY = (
@@ -109,15 +111,21 @@ def _exporter(template: str | None = None) -> object:
 SHOWN_CODE = {"parameters", "show-code"}
 
 
-def answer_cell(solution: nbformat.NotebookNode) -> nbformat.NotebookNode:
+def answer_cell(solution: nbformat.NotebookNode,
+                check: nbformat.NotebookNode | None = None) -> nbformat.NotebookNode:
     """The model answer of an exercise for a page: a collapsed ``<details>`` holding its code,
-    without the ``if answers:`` that keeps it from running in the stored notebook."""
+    without the ``if answers:`` that keeps it from running in the stored notebook, and the
+    model's answer that ``check`` (the exercise's check cell, run by make report) printed."""
     lines = solution.source.split("\n")
     start = lines.index("if answers:") + 1
     code = textwrap.dedent("\n".join(lines[start:]))
+    printed = "".join(o.get("text", "") for o in (check or {}).get("outputs", []))
+    result = next((line for line in printed.splitlines()
+                   if line.startswith(course.MODEL_ANSWER)), "")
     return nbformat.v4.new_markdown_cell(
         '<details class="answer"><summary>Show the answer</summary>\n\n'
-        f"```python\n{code}\n```\n\n</details>", metadata={"tags": ["solution"]})
+        f"```python\n{code}\n```\n\n" + (f"{html.escape(result)}\n\n" if result else "")
+        + "</details>", metadata={"tags": ["solution"]})
 
 
 def render(notebook: Path, report: Path, previous: Path | None = None,
@@ -132,7 +140,9 @@ def render(notebook: Path, report: Path, previous: Path | None = None,
     for index, cell in enumerate(nb.cells):
         tags = cell.metadata.get("tags", [])
         if "solution" in tags:
-            nb.cells[index] = answer_cell(cell)
+            after = nb.cells[index + 1] if index + 1 < len(nb.cells) else None
+            nb.cells[index] = answer_cell(cell, after if after is not None and "check" in
+                                          after.metadata.get("tags", []) else None)
         elif cell.cell_type == "code" and not SHOWN_CODE.intersection(tags):
             cell.metadata["transient"] = {"remove_source": True}
     neighbour = {name: {"href": f"{path.stem}.html", "title": chapter_title(path)}
@@ -501,6 +511,7 @@ def command_report(_words: list[str]) -> int:
     """
     build = BUILD
     staging = build / ".report-partial"
+    os.environ[course.ANSWERS_ENV] = "1"  # the book shows each model answer, collapsed
     for name in REPORT_OUTPUTS:
         target = build / name
         shutil.rmtree(target) if target.is_dir() else target.unlink(missing_ok=True)

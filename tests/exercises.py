@@ -2,9 +2,9 @@
 through notebook_tools.py; pytest does not collect this file).
 
 Every notebook runs once with ``answers = True``, each check cell followed by copies of
-itself given the model answer with a usual slip (the sign, a factor of 2, degrees for an
-answer in radians).  Every check must say "right" for the model answer and name the slip
-for each copy.
+itself given each wrong answer it knows (:func:`slips_of`: the sign, a factor of 2 or 1/2,
+the other unit, and the exercise's own slips).  Every check must say "right" for the model
+answer and name the slip for each copy.
 """
 
 from __future__ import annotations
@@ -17,15 +17,33 @@ from pathlib import Path
 import nbformat
 from nbrun import BUILD, NOTEBOOKS, run_all
 
-#: A usual slip: what the check names, and the wrong answer made from the right one.
-SLIPS = {"the sign": "-({})", "a factor of 2": "2 * ({})", "a factor of 1/2": "({}) / 2",
-         "the unit": "math.degrees({})"}
+import course
 
 
 def check_call(source: str) -> ast.Call:
     """The course.check call of a check cell."""
     return next(node for node in ast.walk(ast.parse(source))
                 if isinstance(node, ast.Call) and ast.unparse(node.func) == "course.check")
+
+
+def slips_of(source: str) -> dict[str, str]:
+    """The slips a check cell names, as ``{what the check says: the wrong answer's code}``:
+    the usual ones (course.USUAL_SLIPS), its unit's (course.UNIT_SLIPS) and the exercise's own
+    ``slips={...}`` (string keys, each value the code of the wrong answer)."""
+    call = check_call(source)
+    answer = ast.unparse(call.args[1])
+    unit = ast.literal_eval(call.args[3]) if len(call.args) > 3 else ""
+    found = {name: f"{factor!r} * ({answer})" for name, factor in course.USUAL_SLIPS.items()}
+    if unit in course.UNIT_SLIPS:
+        name, factor = course.UNIT_SLIPS[unit]
+        found[name] = f"{factor!r} * ({answer})"
+    own = next((k.value for k in call.keywords if k.arg == "slips"), None)
+    if own is not None:
+        if not isinstance(own, ast.Dict):
+            raise ValueError("a check's slips must be a dict display {'what went wrong': value}")
+        for key, value in zip(own.keys, own.values, strict=True):
+            found[ast.literal_eval(key)] = ast.get_source_segment(source, value)
+    return found
 
 
 def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -36,16 +54,11 @@ def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
         if "check" not in cell.metadata.get("tags", []):
             continue
         call = check_call(cell.source)
-        answer = ast.unparse(call.args[1])
-        in_radians = len(call.args) > 3 and ast.literal_eval(call.args[3]) == "rad"
-        for slip, wrong in SLIPS.items():
-            if slip == "the unit" and not in_radians:
-                continue
-            segment = ast.get_source_segment(cell.source, call.args[1])
+        segment = ast.get_source_segment(cell.source, call.args[1])
+        start = cell.source.index(segment, cell.source.index("course.check("))
+        for slip, wrong in slips_of(cell.source).items():
             # The slipped answer replaces the answer in the check call only.
-            start = cell.source.index(segment, cell.source.index("course.check("))
-            source = (cell.source[:start] + wrong.format(answer)
-                      + cell.source[start + len(segment):])
+            source = cell.source[:start] + f"({wrong})" + cell.source[start + len(segment):]
             cells.append(nbformat.v4.new_code_cell(f"# slip: {slip}\n{source}",
                                                    metadata={"tags": ["slip"]}))
     nb.cells = cells

@@ -195,6 +195,19 @@ def cases() -> list[dict]:
                 "oracle": f"{public}_ok(r, 390.0, 9.81, 1e3, 1.0)",
             }
         )
+    for CD, CL in [("0.04", "1.48"), ("0.155", "5.746"), ("1.15", "1.74"), ("0.0", "1.48"),
+                   ("1e3", "1.0")]:
+        out.append(
+            {
+                "public": "describe_glide",
+                "call": f"gh.describe_glide(gh.Glider(390.0, 9.81, {CD}, {CL}))",
+                "setup": "",
+                "param": "",
+                "accepted": True,
+                "value": CD,
+                "oracle": f"describe_glide_ok(r, 390.0, 9.81, {CD}, {CL})",
+            }
+        )
     # simulate
     sim = dict(
         V0="20.0",

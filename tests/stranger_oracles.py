@@ -99,6 +99,18 @@ def damping_ratio_ok(r, m, g, CD, CL):
     return close(r, -lam.real / abs(lam), 1e-9, 1e-12)
 
 
+def describe_glide_ok(r, m, g, CD, CL):
+    steady = mp_steady(m, g, CD, CL)
+    V = steady[4]
+    lam = mp_eigs(mp_jacobian(*steady))[0]
+    speed = f"steady glide {float(V):.1f} m/s ({3.6 * float(V):.0f} km/h)"
+    if abs(lam.imag) > 0:
+        return (isinstance(r, str) and r.startswith(speed)
+                and f"phugoid period {2 * math.pi / float(lam.imag):.1f} s" in r)
+    return (isinstance(r, str) and r.startswith(speed)
+            and r.endswith("no phugoid (real eigenvalues)"))
+
+
 def own_rates(V, theta, m=390.0, g=9.81, CD=0.04, CL=1.48):
     return (
         (-CD * V * V - m * g * math.sin(theta)) / m,

@@ -134,6 +134,23 @@ def test_the_book_shows_each_exercise_with_its_answer_collapsed(tmp_path):
     assert any("my_best_glide_speed_450_kg = glide_figures(cirrus)[0]" in a for a in answers)
 
 
+def test_the_book_shows_the_model_answer_the_check_printed_under_make_report(capsys,
+                                                                             monkeypatch):
+    monkeypatch.setenv(course.ANSWERS_ENV, "1")
+    course.check("9.4", None, 104.217, "km/h", why="Heavier is faster.")
+    printed = capsys.readouterr().out
+    assert printed.endswith("The model's answer: 104.217 km/h. Heavier is faster.\n")
+    solution = nbformat.v4.new_code_cell("if answers:\n    my_speed = 97.0 * 1.07")
+    check = nbformat.v4.new_code_cell('course.check("9.4", my_speed, v, "km/h")', outputs=[
+        nbformat.v4.new_output("stream", name="stdout", text=printed)])
+    details = book.answer_cell(solution, check).source
+    assert "my_speed = 97.0 * 1.07" in details
+    assert "The model&#x27;s answer: 104.217 km/h. Heavier is faster." in details
+    monkeypatch.delenv(course.ANSWERS_ENV)
+    course.check("9.4", None, 104.217, "km/h")  # the stored notebooks: no answer printed
+    assert "model's answer" not in capsys.readouterr().out
+
+
 # "Try this" under every explorer; its claims are tested in test_try_this.py.
 def test_a_try_this_block_follows_every_explorer(notebook):
     cells = nbformat.read(notebook, as_version=4).cells
@@ -181,9 +198,10 @@ GLOSSARY_TERMS = ("explicit (forward) euler", "rk4", "global and local error", "
 
 def test_the_glossary_defines_the_terms_a_student_meets():
     cells = nbformat.read(NOTEBOOKS[0], as_version=4).cells
-    entry = re.compile(r"^- \*\*([^*]+)\*\* — ", re.MULTILINE)
     text = next(c.source for c in cells if c.source.startswith(glossary.GLOSSARY_HEADING))
-    names = [name.lower() for name in entry.findall(text)]
+    entries = glossary.ENTRY.findall(text)
+    assert all(anchor == glossary.anchor(name) for anchor, name in entries)  # each its own
+    names = [name.lower() for _, name in entries]
     assert names == sorted(names)  # alphabetical, to look a term up
     for term in GLOSSARY_TERMS:
         assert any(term in name for name in names), term
@@ -191,19 +209,39 @@ def test_the_glossary_defines_the_terms_a_student_meets():
         assert any(term.lower().split(",")[0] in name for name in names), term
 
 
+def glossary_text():
+    cells = nbformat.read(NOTEBOOKS[0], as_version=4).cells
+    return next(c.source for c in cells if c.source.startswith(glossary.GLOSSARY_HEADING))
+
+
 def test_every_chapter_links_a_term_where_it_first_uses_it(notebook):
     nb = nbformat.read(notebook, as_version=4)
-    _, sources, link = glossary.chapter_sources(nb, notebook.stem)
-    unlinked = [term for term, use in glossary.first_uses(sources, link).items() if not use[3]]
+    _, sources, links = glossary.chapter_sources(nb, notebook.stem, glossary_text())
+    unlinked = [term for term, use in glossary.first_uses(sources, links).items() if not use[3]]
     assert not unlinked
 
 
+def test_every_glossary_link_lands_on_its_entry_in_the_notebook_and_the_book(notebook, tmp_path):
+    anchors = {anchor for anchor, _ in glossary.ENTRY.findall(glossary_text())}
+    targets = re.findall(r"\]\((?:01_data\.ipynb)?#(glossary-[\w-]+)\)", "\n".join(
+        c.source for c in nbformat.read(notebook, as_version=4).cells))
+    assert targets and set(targets) <= anchors
+    page = book.render(NOTEBOOKS[0], tmp_path).read_text(encoding="utf-8")
+    soup = BeautifulSoup(page, "html.parser")
+    assert all(soup.find(id=anchor) is not None for anchor in set(targets))
+
+
 def test_the_first_use_finder_sees_past_headings_code_maths_and_other_links():
+    links = glossary.term_links(glossary_text(), "02_step_size")
+    euler = links["explicit (forward) Euler"]
+    assert euler == "01_data.ipynb#glossary-explicit-forward-euler"
     sources = ["# Euler's method", "`Euler` and $Euler$ and [Euler](02_step_size.ipynb)",
-               "then Euler, then [Euler](01_data.ipynb#Glossary)"]
-    assert glossary.first_uses(sources)["explicit (forward) Euler"] == (2, 5, 10, False)
-    sources[2] = "then [Euler](01_data.ipynb#Glossary), then Euler"
-    assert glossary.first_uses(sources)["explicit (forward) Euler"] == (2, 6, 11, True)
+               f"then Euler, then [Euler]({euler})"]
+    assert glossary.first_uses(sources, links)["explicit (forward) Euler"] == (2, 5, 10, False)
+    sources[2] = f"then [Euler]({euler}), then Euler"
+    assert glossary.first_uses(sources, links)["explicit (forward) Euler"] == (2, 6, 11, True)
+    sources[2] = "then [Euler](01_data.ipynb#glossary-rk4), then Euler"  # another entry's
+    assert glossary.first_uses(sources, links)["explicit (forward) Euler"][3] is False
 
 
 def test_make_exercises_checks_each_answer_with_its_usual_slips():
@@ -212,9 +250,40 @@ def test_make_exercises_checks_each_answer_with_its_usual_slips():
         '"rad", rel=0.01)', metadata={"tags": ["check"]})])
     copies = [c.source for c in exercises.with_slips(nb).cells[1:]]
     assert [c.split("\n")[0] for c in copies] == [
-        "# slip: the sign", "# slip: a factor of 2", "# slip: a factor of 1/2", "# slip: the unit"]
-    assert 'course.check("9.1", math.degrees(my_angle), gh.equilibrium(glider)[1]' in copies[3]
+        "# slip: the sign", "# slip: a factor of 2", "# slip: a factor of 1/2",
+        "# slip: the unit: that is degrees, the answer is in radians"]
+    assert f'course.check("9.1", ({180 / math.pi!r} * (my_angle)), gh.equilibrium(' in copies[3]
     assert all(c.count("glider = gh.Glider(m=m, g=g)") == 1 for c in copies)
+
+
+def test_make_exercises_gives_each_check_its_own_slips_and_its_units():
+    source = ('course.check("9.2", my_speed, V, "m/s", slips={"the start speed": V0, '
+              '"the other case": case_1_speed(), "log10 for ln": math.log10(V)})')
+    assert exercises.slips_of(source) == {
+        "the sign": "-1.0 * (my_speed)", "a factor of 2": "2.0 * (my_speed)",
+        "a factor of 1/2": "0.5 * (my_speed)",
+        "the unit: that is km/h, the answer is in m/s": "3.6 * (my_speed)",
+        "the start speed": "V0", "the other case": "case_1_speed()",
+        "log10 for ln": "math.log10(V)"}
+
+
+def test_a_named_slip_is_told_and_a_right_answer_shows_the_model_and_why(capsys):
+    slips = {"the start speed, not the steady glide's": 30.0}
+    assert "not yet -- check the start speed, not the steady glide's." in checked(
+        capsys, "9.3", 30.1, 50.83, "m/s", slips=slips)
+    assert "not yet -- check the unit: that is km/h, the answer is in m/s." in checked(
+        capsys, "9.3", 183.0, 50.83, "m/s", slips=slips)
+    assert checked(capsys, "9.3", 50.8, 50.83, "m/s", slips=slips, why="It is V_eq.") == (
+        "Exercise 9.3: right (50.8 m/s; the model's value is 50.83 m/s, within 1 %). "
+        "It is V_eq.\n")
+
+
+def test_every_check_knows_four_slips_beyond_the_sign_and_the_factors_of_two(notebook):
+    nb = nbformat.read(notebook, as_version=4)
+    for cell in nb.cells:
+        if "check" in cell.metadata.get("tags", []):
+            own = set(exercises.slips_of(cell.source)) - set(course.USUAL_SLIPS)
+            assert len(own) >= 4, (notebook.stem, cell.source[:60], own)
 
 
 def test_make_exercises_reports_a_wrong_model_answer_and_an_unnamed_slip(tmp_path, capsys):
@@ -246,3 +315,15 @@ def test_the_euler_loop_in_02_is_plain_and_reproduces_the_first_peak_of_section_
     page = book.render(NOTEBOOKS[1], tmp_path).read_text(encoding="utf-8")
     code = BeautifulSoup(page, "html.parser").get_text()
     assert "for _ in range(round(t_peaks / dt_report)):" in code  # the book shows the loop
+
+
+def test_a_slip_rounded_as_a_student_rounds_is_still_named(capsys):
+    # 1.1's tolerance is 5e-5, but its answer in km/h rounded to 92.9 is still the unit slip,
+    # and the nearest slip wins where two windows meet.
+    slips = {"the case": 50.834, "cos(theta)": 25.8038}
+    assert "check the unit: that is km/h" in checked(capsys, "9.5", 92.9, 25.7991, "m/s",
+                                                     rel=5e-5, slips=slips)
+    assert "check the case." in checked(capsys, "9.5", 50.8, 25.7991, "m/s", rel=5e-5,
+                                        slips=slips)
+    assert "check cos(theta)." in checked(capsys, "9.5", 25.804, 25.7991, "m/s", rel=5e-5,
+                                          slips=slips)

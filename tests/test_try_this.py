@@ -29,7 +29,7 @@ def test_01_case_1_coefficients_glide_at_about_26_m_s():
 
 def test_01_case_4_coefficients_dive_steeply():
     _, theta_eq = gh.equilibrium(gh.Glider(m=M, g=G, CD=1.15, CL=1.74))
-    assert theta_eq == pytest.approx(-0.58, abs=0.005)
+    assert theta_eq == pytest.approx(-0.6, abs=0.05)  # "about -0.6 rad"
 
 
 # 02: explore_angle_study differences Euler at dt and dt/2 on equation 2.2 alone.
@@ -150,3 +150,25 @@ def test_05_slow_beyond_the_stall(polar):
     trim = cirrus(polar).trim_for_speed(70.0 / 3.6)
     assert trim == pytest.approx(1.65, abs=0.005)
     assert trim > 1.4  # the assumed c_L,max of chapters 4 and 5
+
+
+# The explorers' titles (gh.describe_glide, 01, 03 and 04) show the numbers the prompts promise.
+@pytest.mark.parametrize(("CD", "CL", "promised"), [
+    (0.16, 5.74, "(93 km/h)"),  # 01: case 1 glides at the Cirrus' typical speed
+    (1.15, 1.74, "at -0.584 rad"),  # 01: case 4, "about -0.6 rad"
+    (0.16, 5.74, "phugoid period 11.7 s"),  # 03: case 1 swings twice as often
+    (0.04, 1.48, "phugoid period 23.0 s"),  # 03: "instead of 23.0 s"
+    (1.15, 1.74, "damping ratio 0.58"),  # 04: case 4 hardly spirals
+])
+def test_an_explorer_title_shows_the_promised_number(CD, CL, promised):
+    assert promised in gh.describe_glide(gh.Glider(m=M, g=G, CD=CD, CL=CL))
+
+
+def test_04_the_title_says_how_much_of_the_swing_is_left():
+    lam = gh.eigenvalues(gh.Glider(m=M, g=G, CD=0.01, CL=1.48))[0]
+    assert f"{math.exp(lam.real * 600.0):.2f}" == "0.31"  # "still a third of its start"
+
+
+def test_a_glider_that_does_not_oscillate_says_so():
+    overdamped = gh.Glider(m=M, g=G, CD=20.0, CL=1.0)  # zeta > 1: real eigenvalues
+    assert gh.describe_glide(overdamped).endswith("no phugoid (real eigenvalues)")
