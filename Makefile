@@ -33,7 +33,7 @@ $(STAMP): environment.txt
 	$(PYTHON) -m venv $(VENV)
 	@# The lock lists every package: --no-deps installs exactly it (see environment.txt).
 	@echo "make setup: creating .venv from environment.txt, $$(grep -c '==' environment.txt) pinned packages (one to two minutes; pip names each as it installs it)"
-	set -o pipefail; $(BIN)/python -m pip install --progress-bar off --disable-pip-version-check --no-deps -r environment.txt | grep --line-buffered -E '^(Collecting|Successfully installed)' | sed -u 's/^Collecting /  installing /'
+	set -o pipefail; $(BIN)/python -m pip install --progress-bar off --disable-pip-version-check --no-deps -r environment.txt | grep --line-buffered -E '^(Collecting|Processing|Successfully installed)' | sed -u -E 's/^(Collecting|Processing) /  installing /'
 	@# JupyterLab on an offline machine: no news or update checks (make lab).
 	mkdir -p $(VENV)/share/jupyter/lab/settings
 	printf '%s\n' '{"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": false}}' > $(VENV)/share/jupyter/lab/settings/overrides.json

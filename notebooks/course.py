@@ -95,17 +95,7 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
     expected = _real("expected", expected, unit)
     rel = _real("rel", rel, "", above=0.0, at_most=0.2)
     _kind("why", why, str, "a string (what the exercise shows)")
-    _kind("slips", slips, dict | type(None), "a dict of wrong answers by what went wrong")
-    known = {name: factor * expected for name, factor in USUAL_SLIPS.items()}
-    if unit in UNIT_SLIPS:
-        name, factor = UNIT_SLIPS[unit]
-        known[name] = factor * expected
-    for name, wrong in (slips or {}).items():
-        known[_kind("slips", name, str, "what went wrong, as a string")] = _real(
-            f"slips[{name!r}]", wrong, unit)
-
-    def near(value: float, target: float) -> bool:
-        return abs(value - target) <= rel * abs(target)
+    known = _known_slips(expected, unit, slips)
 
     if expected == 0:
         raise ValueError(f"exercise {exercise}: expected must not be 0 (rel is relative to it)")
@@ -123,7 +113,7 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
               f"quotes; got {_describe(answer)}.")
         return
     slip = _nearest_slip(value, expected, known, rel)
-    if near(value, expected):
+    if abs(value - expected) <= rel * abs(expected):
         shown = f"{value:.4g} {unit}".rstrip()
         model = f"{expected:.6g} {unit}".rstrip()
         print(f"Exercise {exercise}: right ({shown}; the model's value is {model}, within "
@@ -132,6 +122,20 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
         print(f"Exercise {exercise}: not yet -- check {slip}.")
     else:
         print(f"Exercise {exercise}: not yet -- {hint or 'go through the steps above again.'}")
+
+
+def _known_slips(expected: float, unit: str, slips: Any) -> dict[str, float]:
+    """Every slip a check names, with the wrong answer it gives [unit]: the usual ones, the
+    unit's and the exercise's own ``slips``."""
+    _kind("slips", slips, dict | type(None), "a dict of wrong answers by what went wrong")
+    known = {name: factor * expected for name, factor in USUAL_SLIPS.items()}
+    if unit in UNIT_SLIPS:
+        name, factor = UNIT_SLIPS[unit]
+        known[name] = factor * expected
+    for name, wrong in (slips or {}).items():
+        known[_kind("slips", name, str, "what went wrong, as a string")] = _real(
+            f"slips[{name!r}]", wrong, unit)
+    return known
 
 
 #: How far a rounded slip may lie from its exact value and still be named (relative), where
