@@ -122,10 +122,12 @@ def answer_cell(solution: nbformat.NotebookNode,
     printed = "".join(o.get("text", "") for o in (check or {}).get("outputs", []))
     result = next((line for line in printed.splitlines()
                    if line.startswith(course.MODEL_ANSWER)), "")
-    return nbformat.v4.new_markdown_cell(
+    cell = nbformat.v4.new_markdown_cell(
         '<details class="answer"><summary>Show the answer</summary>\n\n'
         f"```python\n{code}\n```\n\n" + (f"{html.escape(result)}\n\n" if result else "")
         + "</details>", metadata={"tags": ["solution"]})
+    cell.id = solution.get("id", "answer")  # it takes the solution's place: builds stay identical
+    return cell
 
 
 def render(notebook: Path, report: Path, previous: Path | None = None,
@@ -147,7 +149,9 @@ def render(notebook: Path, report: Path, previous: Path | None = None,
             cell.metadata["transient"] = {"remove_source": True}
     neighbour = {name: {"href": f"{path.stem}.html", "title": chapter_title(path)}
                  for name, path in (("previous", previous), ("next", following)) if path}
-    resources = {"book": {"css": BOOK_CSS, "title": title, **neighbour}}
+    # The executed notebook the page is rendered from, beside the report (make report).
+    resources = {"book": {"css": BOOK_CSS, "title": title, **neighbour,
+                          "notebook": f"../notebooks/{notebook.stem}.ipynb"}}
     body, _ = _exporter("book.html.j2").from_notebook_node(nb, resources=resources)
     report.mkdir(parents=True, exist_ok=True)
     page = report / f"{notebook.stem}.html"
@@ -203,8 +207,8 @@ def check_pages(report: Path) -> list[str]:
 
     Every page: nothing fetched from outside (scripts, styles, images, links in the head or
     the CSS), a title that is not a file name, no heading with nothing under it, every image
-    with alt text; every chapter a link to the index and to its neighbours; the index a
-    link to every chapter."""
+    with alt text, every link to a file of the build leading to one; every chapter a link to
+    the index and to its neighbours; the index a link to every chapter."""
     from bs4 import BeautifulSoup
 
     chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
@@ -228,6 +232,9 @@ def check_pages(report: Path) -> list[str]:
         problems += [f"{name}: an image has no alt text" for img in soup.find_all("img")
                      if not img.get("alt", "").strip() or img["alt"] == DEFAULT_ALT]
         links = {a.get("href", "").split("#")[0] for a in soup.find_all("a")}
+        problems += [f"{name}: the link {target} leads nowhere" for target in sorted(links)
+                     if target and not EXTERNAL.match(target) and not target.startswith("mailto:")
+                     and not (page.parent / target).exists()]
         if page.name == "index.html":
             wanted = {f"{nb.stem}.html" for nb in chapters}
         else:
@@ -427,7 +434,9 @@ def write_index(build: Path) -> None:
                    f'<br><span class="tally">{len(rows)} claims. {html.escape(tally)}</span></li>')
     out += ["</ol>", ('<p>The <a href="#conclusions">conclusions</a> sort every finding; the '
                       '<a href="#ledger">reproduction ledger</a> lists every claim; '
-                      '<a href="#how-to-read">how to read</a> its tables.</p>')]
+                      '<a href="#how-to-read">how to read</a> its tables. Every claim as a '
+                      'table: <a href="../ledger.csv" download>ledger.csv</a>; each chapter '
+                      "page links its executed notebook.</p>")]
     findings = key_findings(all_rows)
     if findings:
         out += ['<h2 id="key-findings">What the report gets wrong, in brief</h2>', "<ul>",

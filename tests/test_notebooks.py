@@ -4,6 +4,7 @@ import ast
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -224,7 +225,9 @@ def test_normalize_drops_run_metadata_and_is_idempotent(tmp_path):
 def test_the_stored_chapters_render_as_a_book(tmp_path):
     # The pages make report writes, from the stored outputs (nbval holds them equal to a run).
     report = tmp_path / "report"
+    (tmp_path / "notebooks").mkdir()
     for k, path in enumerate(NOTEBOOKS):
+        shutil.copy(path, tmp_path / "notebooks")  # as make report leaves the executed ones
         book.render(path, report, NOTEBOOKS[k - 1] if k else None,
                               NOTEBOOKS[k + 1] if k + 1 < len(NOTEBOOKS) else None)
     book.write_index(tmp_path)
@@ -233,8 +236,19 @@ def test_the_stored_chapters_render_as_a_book(tmp_path):
     page = (report / "02_step_size.html").read_text(encoding="utf-8")
     assert "<title>2 · Step size</title>" in page
     assert 'href="01_data.html"' in page and 'href="03_simulation.html"' in page
+    assert 'href="../notebooks/02_step_size.ipynb">this chapter' in page  # the notebook itself
+    assert 'href="../ledger.csv"' in (report / "index.html").read_text(encoding="utf-8")
     assert 'alt="Figure 3.1:' in page  # the figure's own title, numbers included
     assert (report / "mathjax" / "MathJax.js").exists()
+    (tmp_path / "notebooks" / "02_step_size.ipynb").unlink()
+    assert "02_step_size.html: the link ../notebooks/02_step_size.ipynb leads nowhere" in (
+        book.check_pages(report))
+
+
+def test_a_page_renders_to_the_same_bytes_every_time(tmp_path):
+    # The cells the book inserts (each exercise's answer) keep their ids: two builds are equal.
+    first = book.render(NOTEBOOKS[4], tmp_path / "a").read_bytes()
+    assert book.render(NOTEBOOKS[4], tmp_path / "b").read_bytes() == first
 
 
 def book_page(title, links, body):
