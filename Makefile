@@ -23,7 +23,7 @@ $(shell mkdir -p $(MPLCONFIGDIR) $(IPYTHONDIR) $(JUPYTER_RUNTIME_DIR))
 export NB P
 TOOLS := $(BIN)/python tests/notebook_tools.py
 
-.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report run sweep cases exercises stranger bench clean
+.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lint report pdf run sweep cases exercises stranger bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -71,6 +71,9 @@ lint: $(STAMP) ## ruff over the helper, the tests, the notebooks and the modules
 
 report: $(STAMP) ## Execute every notebook and render build/report/index.html (GLIDER_BUILD moves build/)
 	$(TOOLS) report
+
+pdf: $(STAMP) ## Print the report (make report first) to build/report/glider-report.pdf with the system Chromium
+	$(TOOLS) pdf
 
 run: $(STAMP) ## One notebook with parameters: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"
 	$(TOOLS) run

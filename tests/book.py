@@ -14,8 +14,11 @@ import os
 import platform
 import re
 import shutil
+import subprocess
 import sys
+import tempfile
 import textwrap
+import unicodedata
 from collections import Counter
 from pathlib import Path
 
@@ -498,6 +501,122 @@ def write_index(build: Path) -> None:
         print(f"ledger, {label}: " + ", ".join(f"{n} {v}" for v, n in counts[which].items()) +
               f" ({len(all_rows)} claims)")
 
+
+
+#: The printed book (make pdf): A4, each chapter on a new page, no navigation, figures and
+#: displayed maths never split across pages.
+PRINT_CSS = """
+@page { size: A4; margin: 16mm 14mm; }
+section.chapter { break-before: page; }
+.book-nav, a.anchor-link { display: none !important; }
+img, .MathJax_Display, .jp-OutputArea-output, tr { break-inside: avoid; }
+body { max-width: none; }
+"""
+#: Where the printed book goes, beside the pages.
+PDF_NAME = "glider-report.pdf"
+#: What printed maths must never show: TeX source that MathJax did not typeset, or its errors.
+RAW_MATHS = re.compile(r"\\frac|\\operatorname|\$\$|Math input error|Math Processing Error")
+
+
+def write_print_page(report: Path) -> Path:
+    """``report/print.html``: the index (with the conclusions) and the five chapters in order,
+    one page, each chapter a section that starts a new printed page, every exercise's answer
+    open, the navigation left out."""
+    from bs4 import BeautifulSoup
+
+    chapters = [report / f"{nb.stem}.html" for nb in sorted(NOTEBOOKS.glob("*.ipynb"))]
+    book = BeautifulSoup(chapters[0].read_text(encoding="utf-8"), features="html.parser")
+    index = BeautifulSoup((report / "index.html").read_text(encoding="utf-8"),
+                          features="html.parser")
+    book.head.title.string = index.title.get_text()
+    for style in index.head.find_all("style"):
+        book.head.append(style)
+    printed = book.new_tag("style")
+    printed.string = PRINT_CSS
+    book.head.append(printed)
+    main = book.body.main
+    main.clear()
+    contents = book.new_tag("section", attrs={"class": "contents"})
+    contents.extend(list(index.body.children))
+    main.append(contents)
+    for page in chapters:
+        chapter = book.new_tag("section", attrs={"class": "chapter"})
+        chapter.extend(list(BeautifulSoup(page.read_text(encoding="utf-8"),
+                                          features="html.parser").body.main.children))
+        main.append(chapter)
+    for nav in main.find_all("nav"):
+        nav.decompose()
+    for details in main.find_all("details"):
+        details["open"] = ""
+    path = report / "print.html"
+    path.write_text(str(book), encoding="utf-8")
+    return path
+
+
+def check_pdf(pages: list[str], unembedded: list[str], titles: list[str]) -> list[str]:
+    """What is wrong with a printed book: ``pages`` (each page's text), the fonts it uses but
+    does not embed, and the chapter ``titles`` it must hold, each on a page of its own."""
+    problems = [f"{len(pages)} pages: fewer than one per chapter and the contents"
+                ] if len(pages) < len(titles) + 1 else []
+    problems += [f"no page begins chapter {title!r}" for title in titles
+                 if not any(page.lstrip().startswith(title) for page in pages)]
+    problems += [f"page {k + 1}: raw or broken maths ({match.group()!r})"
+                 for k, page in enumerate(pages) for match in [RAW_MATHS.search(page)] if match]
+    problems += [f"font {name} is not embedded" for name in unembedded]
+    return problems
+
+
+def _pdf_contents(pdf: Path) -> tuple[list[str], list[str]]:
+    """Each page's text, and the fonts the PDF uses without embedding them (pypdf)."""
+    from pypdf import PdfReader
+
+    reader = PdfReader(pdf)
+    unembedded = set()
+    for page in reader.pages:
+        fonts = (page.get("/Resources") or {}).get("/Font") or {}
+        for font in (f.get_object() for f in fonts.values()):
+            descriptors = [font.get("/FontDescriptor")] + [
+                d.get_object().get("/FontDescriptor") for d in font.get("/DescendantFonts", [])]
+            embedded = font.get("/Subtype") == "/Type3" or any(
+                d is not None and any(k in d.get_object() for k in
+                                      ("/FontFile", "/FontFile2", "/FontFile3"))
+                for d in descriptors)
+            if not embedded:
+                unembedded.add(str(font.get("/BaseFont")))
+    # NFKC: the printed ligatures (the "fi" of "Refinement") read as their letters.
+    texts = [unicodedata.normalize("NFKC", page.extract_text() or "") for page in reader.pages]
+    return texts, sorted(unembedded)
+
+
+def command_pdf(_words: list[str]) -> int:
+    """``make pdf``: the report's pages printed by the system Chromium into one PDF, checked."""
+    report = BUILD / "report"
+    if not (report / "index.html").exists():
+        print("make pdf: there is no report to print: run make report first", file=sys.stderr)
+        return 1
+    browser = next(filter(None, map(shutil.which, ("chromium", "chromium-browser",
+                                                    "google-chrome"))), None)
+    if browser is None:
+        print("make pdf: needs Chromium, which prints the pages with their maths typeset; on "
+              "Debian or Ubuntu: sudo apt-get install chromium", file=sys.stderr)
+        return 1
+    page = write_print_page(report)
+    pdf = report / PDF_NAME
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                        "--disable-background-networking", f"--user-data-dir={profile}",
+                        "--no-pdf-header-footer", "--virtual-time-budget=120000",
+                        f"--print-to-pdf={pdf}", page.as_uri()],
+                       check=True, capture_output=True, timeout=900)
+    texts, unembedded = _pdf_contents(pdf)
+    titles = [chapter_title(nb) for nb in sorted(NOTEBOOKS.glob("*.ipynb"))]
+    problems = check_pdf(texts, unembedded, titles)
+    if problems:
+        print("make pdf: the printed book is wrong:\n  " + "\n  ".join(problems),
+              file=sys.stderr)
+        return 1
+    print(f"wrote {pdf} ({len(texts)} pages)")
+    return 0
 
 
 REPORT_OUTPUTS = ("notebooks", "report", "ledger", "figures", "ledger.csv")

@@ -29,7 +29,8 @@ import nbrun
 
 COMMANDS = {"notebooks": nbrun.command_notebooks, "nbval": nbcheck.command_nbval,
             "run": nbrun.command_run, "sweep": nbrun.command_sweep, "cases": nbrun.command_cases,
-            "report": book.command_report, "exercises": exercises.command_exercises}
+            "report": book.command_report, "pdf": book.command_pdf,
+            "exercises": exercises.command_exercises}
 
 
 def main(argv: list[str]) -> int:

@@ -15,6 +15,7 @@ import nbcheck
 import nbformat
 import nbrun
 import pytest
+from bs4 import BeautifulSoup
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -240,9 +241,29 @@ def test_the_stored_chapters_render_as_a_book(tmp_path):
     assert 'href="../ledger.csv"' in (report / "index.html").read_text(encoding="utf-8")
     assert 'alt="Figure 3.1:' in page  # the figure's own title, numbers included
     assert (report / "mathjax" / "MathJax.js").exists()
+    printed = BeautifulSoup(book.write_print_page(report).read_text(encoding="utf-8"),
+                            features="html.parser")  # what make pdf prints
+    chapters = printed.find_all("section", class_="chapter")
+    assert [c.find("h1").get_text().split(" —")[0] for c in chapters] == [
+        book.chapter_title(path) for path in NOTEBOOKS]
+    assert printed.find("nav") is None and printed.find("h2", id="conclusions")
+    assert printed.find_all("details") and all(d.has_attr("open")
+                                               for d in printed.find_all("details"))
     (tmp_path / "notebooks" / "02_step_size.ipynb").unlink()
     assert "02_step_size.html: the link ../notebooks/02_step_size.ipynb leads nowhere" in (
         book.check_pages(report))
+
+
+def test_the_printed_book_is_checked_for_its_chapters_maths_and_fonts():
+    titles = ["1 · Data", "2 · Step size"]
+    pages = ["Contents", "1 · Data and the model", "text", "2 · Step size and more"]
+    assert book.check_pdf(pages, [], titles) == []
+    problems = book.check_pdf(["Contents", "1 · Data", "$$x$$ and \\frac{a}{b}"], ["Arial"],
+                              titles)
+    assert problems == ["no page begins chapter '2 · Step size'",
+                        "page 3: raw or broken maths ('$$')", "font Arial is not embedded"]
+    assert book.check_pdf(["Contents"], [], titles)[0] == (
+        "1 pages: fewer than one per chapter and the contents")
 
 
 def test_a_page_renders_to_the_same_bytes_every_time(tmp_path):
