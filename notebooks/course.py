@@ -17,7 +17,7 @@ from typing import Any
 
 from glider_helpers import _describe, _kind, _real, _unattended
 
-__all__ = ["UNIT_SLIPS", "USUAL_SLIPS", "check", "explore"]
+__all__ = ["UNIT_SLIPS", "USUAL_SLIPS", "check", "explore", "factor_slips"]
 
 #: Set (to anything but "" or "0") by ``make sweep``: an unattended explorer then also draws
 #: at each slider's two ends (the other sliders at their defaults), so that a slider range
@@ -96,6 +96,8 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
     rel = _real("rel", rel, "", above=0.0, at_most=0.2)
     _kind("why", why, str, "a string (what the exercise shows)")
     known = _known_slips(expected, unit, slips)
+    model = f"{expected:.6g} {unit}".rstrip()
+    why = f" {why}" if why else ""
 
     if expected == 0:
         raise ValueError(f"exercise {exercise}: expected must not be 0 (rel is relative to it)")
@@ -103,8 +105,7 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
         print(f"Exercise {exercise}: not answered yet -- write your answer above, then run both "
               "cells.")
         if os.environ.get(ANSWERS_ENV, "") not in ("", "0"):
-            model = f"{expected:.6g} {unit}".rstrip()
-            print(f"{MODEL_ANSWER} {model}." + (f" {why}" if why else ""))
+            print(f"{MODEL_ANSWER} {model}.{why}")
         return
     try:
         value = _real("answer", answer, unit)
@@ -115,23 +116,27 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
     slip = _nearest_slip(value, expected, known, rel)
     if abs(value - expected) <= rel * abs(expected):
         shown = f"{value:.4g} {unit}".rstrip()
-        model = f"{expected:.6g} {unit}".rstrip()
         print(f"Exercise {exercise}: right ({shown}; the model's value is {model}, within "
-              f"{100 * rel:g} %)." + (f" {why}" if why else ""))
+              f"{100 * rel:g} %).{why}")
     elif slip:
         print(f"Exercise {exercise}: not yet -- check {slip}.")
     else:
         print(f"Exercise {exercise}: not yet -- {hint or 'go through the steps above again.'}")
 
 
+def factor_slips(unit: str) -> dict[str, float]:
+    """The slips every answer in ``unit`` invites, each a factor of the right answer: the
+    usual ones and the unit's own (make exercises builds its wrong answers from these too)."""
+    name, factor = UNIT_SLIPS.get(_kind("unit", unit, str, "a unit as a string, e.g. 'm/s'"),
+                                  (None, None))
+    return {**USUAL_SLIPS, **({name: factor} if name else {})}
+
+
 def _known_slips(expected: float, unit: str, slips: Any) -> dict[str, float]:
-    """Every slip a check names, with the wrong answer it gives [unit]: the usual ones, the
-    unit's and the exercise's own ``slips``."""
+    """Every slip a check names, with the wrong answer it gives [unit]: the factor slips of
+    ``unit`` and the exercise's own ``slips``."""
     _kind("slips", slips, dict | type(None), "a dict of wrong answers by what went wrong")
-    known = {name: factor * expected for name, factor in USUAL_SLIPS.items()}
-    if unit in UNIT_SLIPS:
-        name, factor = UNIT_SLIPS[unit]
-        known[name] = factor * expected
+    known = {name: factor * expected for name, factor in factor_slips(unit).items()}
     for name, wrong in (slips or {}).items():
         known[_kind("slips", name, str, "what went wrong, as a string")] = _real(
             f"slips[{name!r}]", wrong, unit)

@@ -101,9 +101,7 @@ HOW_TO_READ = (
     "range); \"open:\" marks a question the report leaves open; \"weak test\" marks a printed "
     "value so loose (\"about 100\") that its rule admits 10 % or more either way, so that "
     "agreeing says little.\n\n"
-    "**Agrees** means within half a unit of the last printed digit (50.83: ± 0.005; at most 15 "
-    "significant digits, all a double holds); \"about N\" within half a unit of N's last "
-    "significant digit (about 900: ± 50); a bound or a range as stated.")
+    f"**When a value agrees.** {PRECISION_RULE}")
 #: The one line above every chapter's table: where the key and the sorted findings are.
 TABLE_KEY = (
     "> The key to this table (what *ours* is, the verdict words, when a value agrees) is on "
@@ -216,17 +214,25 @@ class Claim:
         return "-" if value is None else f"{value:.6g}"
 
     @gh.accepts(which=gh.one_of("method", "model"))
-    def verdict_text(self, which: str) -> str:
-        """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
-        ``"differs — explained (+165 m)"``: from the printed value, or beyond a bound or range."""
+    def offset(self, which: str) -> str:
+        """How far ours (``which``: "method" or "model") lies from the printed value, or beyond
+        its bound or range, as the tables show it ("+165 m"); "" unless that verdict differs."""
         verdict, value = ((self.method_verdict, self.method) if which == "method"
                           else (self.model_verdict, self.converged))
         if not verdict.startswith("differs") or value is None or self.report is None:
-            return verdict
+            return ""
         limits = agreement(self.report)
         off = value - (limits.centre if limits.centre is not None
                        else min(max(value, limits.low), limits.high))
-        return f"{verdict} ({off:+.3g} {self.unit})".replace(" -)", ")").replace(" )", ")")
+        return f"{off:+.3g} {self.unit}".removesuffix(" -").rstrip()
+
+    @gh.accepts(which=gh.one_of("method", "model"))
+    def verdict_text(self, which: str) -> str:
+        """The ``which`` ("method" or "model") verdict with how far off ours is, e.g.
+        ``"differs — explained (+165 m)"``: from the printed value, or beyond a bound or range."""
+        verdict = self.method_verdict if which == "method" else self.model_verdict
+        off = self.offset(which)
+        return f"{verdict} ({off})" if off else verdict
 
     def weak(self) -> str:
         """"weak test: ..." when the printed value's rule admits :data:`WEAK_TEST` of it or

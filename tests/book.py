@@ -306,7 +306,7 @@ def finding(row: dict) -> str:
     method, model = row["method_verdict"], row["model_verdict"]
     if row.get("source", "report") == "published":
         return FINDINGS[8][0]
-    if row.get("kind") and method not in ("reproduced", "n/a"):  # what kind of finding it is
+    if row.get("kind") and _differs(method):  # what kind of finding it is
         return KIND_SECTIONS[row["kind"]]
     if "report inconsistent" in (method, model):
         return FINDINGS[6][0]
@@ -325,12 +325,15 @@ def finding(row: dict) -> str:
                      "conclusions a section")
 
 
+def _differs(verdict: str) -> bool:
+    """Whether a verdict is a finding: neither agreement nor nothing to compare."""
+    return verdict not in ("reproduced", "n/a")
+
+
 def _off(row: dict, column: str = "method") -> str:
     """How far ours (``column``: "method" or "converged") lies from the printed value, as the
     tables show it ("+165 m")."""
-    claim = rp.Claim(**row)
-    text = claim.verdict_text("method" if column == "method" else "model")
-    return text[text.index("(") + 1:-1] if "(" in text else ""
+    return rp.Claim(**row).offset("method" if column == "method" else "model")
 
 
 def _shown(row: dict, column: str = "method") -> str:
@@ -374,8 +377,7 @@ def key_findings(all_rows: list[tuple[str, dict]]) -> list[str]:
     by_id = {row["id"]: (name, row) for name, row in all_rows}
     items = []
     for ids, column, sentence in KEY_FINDINGS:
-        if not all(i in by_id and by_id[i][1][f"{column}_verdict"] not in ("reproduced", "n/a")
-                   for i in ids):
+        if not all(i in by_id and _differs(by_id[i][1][f"{column}_verdict"]) for i in ids):
             continue
         links = ", ".join(f'<a href="#{by_id[i][0]}-{i}">{i}</a>' for i in ids)
         items.append(f"<li>{html.escape(sentence(*(by_id[i][1] for i in ids)))} ({links})</li>")

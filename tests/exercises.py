@@ -28,15 +28,12 @@ def check_call(source: str) -> ast.Call:
 
 def slips_of(source: str) -> dict[str, str]:
     """The slips a check cell names, as ``{what the check says: the wrong answer's code}``:
-    the usual ones (course.USUAL_SLIPS), its unit's (course.UNIT_SLIPS) and the exercise's own
+    the usual ones and its unit's (course.factor_slips) and the exercise's own
     ``slips={...}`` (string keys, each value the code of the wrong answer)."""
     call = check_call(source)
     answer = ast.unparse(call.args[1])
     unit = ast.literal_eval(call.args[3]) if len(call.args) > 3 else ""
-    found = {name: f"{factor!r} * ({answer})" for name, factor in course.USUAL_SLIPS.items()}
-    if unit in course.UNIT_SLIPS:
-        name, factor = course.UNIT_SLIPS[unit]
-        found[name] = f"{factor!r} * ({answer})"
+    found = {name: f"{factor!r} * ({answer})" for name, factor in course.factor_slips(unit).items()}
     own = next((k.value for k in call.keywords if k.arg == "slips"), None)
     if own is not None:
         if not isinstance(own, ast.Dict):

@@ -775,6 +775,7 @@ def cases() -> list[dict]:
         ("check", "course.check('1.1', 3.0, float('nan'))", "expected"),
         ("check", "course.check('1.1', 1.0, 1.0, rel=0.0)", "rel"),
         ("check", "course.check('1.1', 1.0, 0.0)", "expected"),
+        ("factor_slips", "course.factor_slips(['m/s'])", "unit"),
         ("save_figure", "rp.save_figure(FIG, '../escape')", "name"),
         ("save_figure", "rp.save_figure(FIG, 'a/b')", "name"),
         ("save_figure", "rp.save_figure(FIG, '')", "name"),
@@ -861,6 +862,14 @@ def cases() -> list[dict]:
         ("check", "course.check('1.1', float('inf'), 1.0)", "r is None"),  # prints "not yet"
         ("check", "course.check('1.1', '3', 1.0)", "r is None"),
         ("check", "course.check('1.1', np.float32(1.0), Fraction(1), 'm')", "r is None"),
+        (
+            "factor_slips",
+            "course.factor_slips('m/s')",
+            ("r == {'the sign': -1.0, 'a factor of 2': 2.0, 'a factor of 1/2': 0.5, "
+             "'the unit: that is km/h, the answer is in m/s': 3.6}"),
+        ),
+        ("factor_slips", "course.factor_slips('')",
+         "set(r) == {'the sign', 'a factor of 2', 'a factor of 1/2'}"),
         ("save_figure", "rp.save_figure(FIG, 'probe_ok')", "r is None"),
         ("describe_figure", "rp.describe_figure(FIG)", "isinstance(r, str)"),
         ("Ledger", "rp.Ledger('probe_ok').add('a1', '1', 'c', 'm', '1.0', 1.0)", "r is None"),
