@@ -1,4 +1,4 @@
-# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test exercises stranger report`.
+# Every target that CI or the README names is defined here; CI (.ci/run) runs `make lint test exercises stranger cases report pdf`.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
 .DELETE_ON_ERROR:
@@ -69,8 +69,37 @@ lab: $(STAMP) ## Start JupyterLab on notebooks/ (kernels on IPC sockets, the sto
 lint: $(STAMP) ## ruff over the helper, the tests, the notebooks and the modules beside them
 	$(BIN)/ruff check glider_helpers.py tests notebooks/*.py $(NOTEBOOKS)
 
-report: $(STAMP) ## Execute every notebook and render build/report/index.html (GLIDER_BUILD moves build/)
-	$(TOOLS) report
+# make report keeps each chapter's execution in $(BUILD_DIR)/cache/ and redoes it only when
+# what the chapter runs changed: its code cells (<chapter>.code, their digest, is rewritten
+# only when it changes, so editing the prose leaves it alone), the helper, the chapters'
+# modules, the lock, or the executor. The book is put together again from the cache when
+# any execution, any notebook or the book's own code changed.
+BUILD_DIR := $(or $(GLIDER_BUILD),build)
+REPORT_CACHE := $(BUILD_DIR)/cache
+REPORT_INDEX := $(BUILD_DIR)/report/index.html
+CHAPTERS := $(notdir $(basename $(NOTEBOOKS)))
+EXECUTED := $(CHAPTERS:%=$(REPORT_CACHE)/%.ipynb)
+RUN_INPUTS := glider_helpers.py $(wildcard notebooks/*.py) environment.txt tests/nbrun.py
+BOOK_INPUTS := $(filter-out tests/test_% tests/conftest.py,$(wildcard tests/*.py)) \
+	$(wildcard tests/templates/*) tests/expected_verdicts.json
+JOBS := $(shell nproc 2>/dev/null || echo 2)
+# The digests are kept (make would delete them as intermediate files).
+.SECONDARY: $(CHAPTERS:%=$(REPORT_CACHE)/%.code)
+
+$(REPORT_CACHE)/%.code: notebooks/%.ipynb
+	@$(BIN)/python tests/nbcache.py digest $< $@
+
+$(REPORT_CACHE)/%.ipynb: $(REPORT_CACHE)/%.code $(RUN_INPUTS) | $(STAMP)
+	@$(TOOLS) cache notebooks/$*.ipynb $@ $?
+
+$(REPORT_INDEX): $(EXECUTED) $(NOTEBOOKS) $(BOOK_INPUTS) $(STAMP)
+	@$(TOOLS) report
+
+report: $(STAMP) ## Execute what changed, then render build/report/index.html (GLIDER_BUILD moves build/)
+	@before=$$(stat -c %y $(REPORT_INDEX) 2>/dev/null); \
+	$(MAKE) --no-print-directory --silent --keep-going -j$(JOBS) $(REPORT_INDEX) || exit 1; \
+	if [ "$$before" = "$$(stat -c %y $(REPORT_INDEX))" ]; then \
+	    echo "make report: nothing changed since the last build; open $(REPORT_INDEX)"; fi
 
 pdf: $(STAMP) ## Print the report (make report first) to build/report/glider-report.pdf with the system Chromium
 	$(TOOLS) pdf
@@ -87,7 +116,7 @@ cases: $(STAMP) ## Every chapter that takes CD, CL at each of Table 4.1's four c
 exercises: $(STAMP) ## Every chapter with answers=True: each check says right, and names a usual slip
 	$(TOOLS) exercises
 
-stranger: $(STAMP) ## The stranger's probe of the input contract, every case (make test runs a fifth)
+stranger: $(STAMP) ## The stranger's probe of the input contract, every case (make test runs every 15th)
 	$(BIN)/python tests/stranger.py
 
 bench: $(STAMP) ## Accuracy per cost against the report's own loop; writes build/bench.json

@@ -11,11 +11,13 @@ imports the helper). Ratios are what holds on a noisy machine. Results go to std
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
 import platform
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -42,6 +44,11 @@ TARGETS = {"rk4 ratio": 25.0, "euler ratio": 4.0, "batch ratio": 100.0, "referen
 #: the helper's import [s] beyond importing numpy, sympy, scipy and matplotlib.
 FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "explorer s": 0.3, "import s": 1.0}
 EXPLORE_CALL = re.compile(r"course\.explore\((\w+)")
+#: make report that executes nothing, and one after an edit of one chapter's prose, as
+#: multiples of a full make report in the same run; make test as a multiple of that full one.
+REBUILD_TARGETS = {"no-op": 0.1, "prose": 0.2, "make test": 1.5}
+#: What make report writes: two builds of the same sources must be these, byte for byte.
+REPORT_TREE = ("report", "notebooks", "ledger", "figures", "ledger.csv")
 
 
 def appendix_c(V_init: float, th_init: float, t_end: float, t_step: float,
@@ -284,6 +291,72 @@ def timing_cell(names: list[str], repeats: int = 3) -> str:
     return "\n".join(lines)
 
 
+def make_report(project: Path, build: Path) -> tuple[float, list[str]]:
+    """``make report`` in ``project`` (a copy, with this project's venv) into ``build``:
+    seconds, and the chapters it executed."""
+    start = time.perf_counter()
+    result = subprocess.run(["make", "report", f"VENV={ROOT / '.venv'}"], cwd=project,
+                            env={**os.environ, rp.BUILD_ENV: str(build)}, check=True,
+                            capture_output=True, text=True)
+    seconds = time.perf_counter() - start
+    return seconds, re.findall(r"^== (\w+): executing", result.stdout, re.MULTILINE)
+
+
+def report_tree(build: Path) -> dict[str, str]:
+    """Every file make report wrote, by path: its SHA-256."""
+    files = [path for name in REPORT_TREE for path in
+             ([build / name] if (build / name).is_file() else (build / name).rglob("*"))
+             if path.is_file()]
+    return {str(path.relative_to(build)): hashlib.sha256(path.read_bytes()).hexdigest()
+            for path in files}
+
+
+def rebuilds() -> tuple[list[dict], list[tuple[str, bool]]]:
+    """make report in a copy of the project: a full build (nothing cached), the same again,
+    one sentence of 03's prose edited, and the edit undone; the trees compared."""
+    rows: list[dict] = []
+    with tempfile.TemporaryDirectory() as scratch:
+        project, build = Path(scratch) / "project", Path(scratch) / "build"
+        shutil.copytree(ROOT, project, ignore=shutil.ignore_patterns(
+            ".git", ".venv", "build", "__pycache__", ".*_cache", ".ipynb_checkpoints"))
+        full, executed_full = make_report(project, build)
+        first = report_tree(build)
+        noop, executed_noop = make_report(project, build)
+        same_noop = report_tree(build) == first
+        notebook = project / "notebooks" / "03_simulation.ipynb"
+        original = notebook.read_bytes()
+        edited = nbformat.read(notebook, as_version=4)
+        prose = next(c for c in edited.cells if c.cell_type == "markdown" and ". " in c.source)
+        prose.source = prose.source.replace(". ", ". One more sentence. ", 1)
+        nbformat.write(edited, notebook)
+        prose_s, executed_prose = make_report(project, build)
+        notebook.write_bytes(original)
+        _, executed_back = make_report(project, build)
+        same_back = report_tree(build) == first
+    rows += [{"what": "make report, full (nothing cached)", "seconds": full,
+              "executed": executed_full},
+             {"what": "make report, again (nothing changed)", "seconds": noop,
+              "executed": executed_noop},
+             {"what": "make report, one sentence of 03's prose edited", "seconds": prose_s,
+              "executed": executed_prose}]
+    chapters = len(list((ROOT / "notebooks").glob("*.ipynb")))
+    checks = [
+        (f"a full make report executes all {chapters} chapters ({len(executed_full)})",
+         len(executed_full) == chapters),
+        ((f"make report again executes nothing ({len(executed_noop)}), takes <= "
+          f"{REBUILD_TARGETS['no-op']:g} x the full one ({noop / full:.3f}), and leaves the "
+          "tree byte-identical"), not executed_noop and noop <= REBUILD_TARGETS["no-op"] * full
+         and same_noop),
+        ((f"after an edit of 03's prose make report executes nothing ({len(executed_prose)}) "
+          f"and takes <= {REBUILD_TARGETS['prose']:g} x the full one ({prose_s / full:.3f})"),
+         not executed_prose and prose_s <= REBUILD_TARGETS["prose"] * full),
+        (("with the edit undone, the tree is the full build's again, byte for byte "
+          f"({len(first)} files, {len(executed_back)} chapters executed)"),
+         same_back and not executed_back),
+    ]
+    return rows, checks
+
+
 def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
     """Part 2: the floor, each notebook, every explorer, the import, make report, make test."""
     rows: list[dict] = []
@@ -305,9 +378,10 @@ def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
                              for _ in range(5))
     helper = statistics.median(wall([sys.executable, "-c", "import glider_helpers"], cwd=ROOT)
                                for _ in range(5))
-    report = wall(["make", "report"], cwd=ROOT)
+    rebuild_rows, rebuild_checks = rebuilds()
+    report = rebuild_rows[0]["seconds"]
     test = wall(["make", "test"], cwd=ROOT)
-    rows += [{"what": "make report", "seconds": report}, {"what": "make test", "seconds": test}]
+    rows += [*rebuild_rows, {"what": "make test", "seconds": test}]
     rows += [{"what": f"explorer {k}", "seconds": v} for k, v in explorer_times.items()]
     rows += [{"what": "import glider_helpers beyond numpy, sympy, scipy, matplotlib",
               "seconds": helper - base}]
@@ -322,6 +396,9 @@ def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
          report / floor <= FEEDBACK_TARGETS["make report"]),
         (f"make test <= {FEEDBACK_TARGETS['make test']:g} x floor ({test / floor:.1f})",
          test / floor <= FEEDBACK_TARGETS["make test"]),
+        *rebuild_checks,
+        ((f"make test <= {REBUILD_TARGETS['make test']:g} x the full make report "
+          f"({test / report:.2f})"), test <= REBUILD_TARGETS["make test"] * report),
         ((f"every explorer redraws in <= {FEEDBACK_TARGETS['explorer s']:g} s (slowest "
          f"{slowest:.2f} s)"), slowest <= FEEDBACK_TARGETS["explorer s"]),
         ((f"importing the helper costs <= {FEEDBACK_TARGETS['import s']:g} s beyond its "

@@ -22,13 +22,15 @@ import unicodedata
 from collections import Counter
 from pathlib import Path
 
+import nbcache
 import nbformat
 from nbcheck import ledger_verdicts, verdict_changes
-from nbrun import BUILD, NOTEBOOKS, ROOT, run_all
+from nbrun import BUILD, NOTEBOOKS, ROOT, execute
 
 import course
 import reproduction as rp
 
+BOOK_TITLE = "The glider-trajectory report, executable"
 SUMMARY = (
     "The 2017 MathMod (TU Delft) report <em>Investigation of Gliders Trajectory</em> models a "
     "glider as a point mass in a vertical plane (its equations 2.1&ndash;2.4), sizes Euler's "
@@ -415,8 +417,9 @@ def ledger_html(name: str, claims: list[rp.Claim]) -> str:
     return str(soup)
 
 
-def write_index(build: Path) -> None:
-    """``build/report/index.html`` and ``build/ledger.csv`` from the ledgers under ``build``."""
+def write_index(build: Path) -> dict[str, dict[str, int]]:
+    """``build/report/index.html`` and ``build/ledger.csv`` from the ledgers under ``build``;
+    returns the count of each verdict, of the report's method and of the model."""
     ledgers = sorted((build / "ledger").glob("*.json"))
     chapters = [(path.stem, json.loads(path.read_text(encoding="utf-8"))) for path in ledgers]
     all_rows = [(name, row) for name, rows in chapters for row in rows]
@@ -424,8 +427,8 @@ def write_index(build: Path) -> None:
                       for v in rp.VERDICTS} for which in ("method", "model")}
     out = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-        "<title>The glider-trajectory report, executable</title>", f"<style>{CSS}</style>",
-        "</head><body>", "<h1>The glider-trajectory report, executable</h1>",
+        f"<title>{BOOK_TITLE}</title>", f"<style>{CSS}</style>",
+        "</head><body>", f"<h1>{BOOK_TITLE}</h1>",
         f'<p class="citation">{CITATION}</p>', f"<p>{SUMMARY}</p>", "<h2>Chapters</h2>", "<ol>",
     ]
     for notebook in sorted(NOTEBOOKS.glob("*.ipynb")):
@@ -441,7 +444,10 @@ def write_index(build: Path) -> None:
                       '<a href="#ledger">reproduction ledger</a> lists every claim; '
                       '<a href="#how-to-read">how to read</a> its tables. Every claim as a '
                       'table: <a href="../ledger.csv" download>ledger.csv</a>; each chapter '
-                      "page links its executed notebook.</p>")]
+                      "page links its executed notebook; " + (
+                          f'the whole book, to print: <a href="{PDF_NAME}" download>{PDF_NAME}'
+                          "</a>.</p>" if (build / "report" / PDF_NAME).exists() else
+                          "<code>make pdf</code> prints the whole book.</p>"))]
     findings = key_findings(all_rows)
     if findings:
         out += ['<h2 id="key-findings">What the report gets wrong, in brief</h2>', "<ul>",
@@ -486,9 +492,12 @@ def write_index(build: Path) -> None:
              "<code>environment.txt</code>:</p>"), "<p>"]
     out.append(", ".join(f"{html.escape(n)}&nbsp;{html.escape(v)}" for n, v in packages))
     out += ["</p>", "<h2>Rebuild</h2>",
-            ("<p><code>make report</code> re-executes every notebook into "
-             "<code>build/notebooks/</code> and writes this page; <code>make test</code> checks "
-             "the stored notebook outputs; <code>make sweep</code> runs the parameter sweeps.</p>"),
+            ("<p><code>make report</code> re-executes a notebook only when its code, the "
+             "helper, the modules beside the chapters or the lock changed (the executions are "
+             "kept in <code>build/cache/</code>), then writes the pages and "
+             "<code>build/notebooks/</code>; <code>make pdf</code> prints the book; "
+             "<code>make test</code> checks the stored notebook outputs; <code>make sweep</code> "
+             "runs the parameter sweeps.</p>"),
             "</body></html>"]
     report = build / "report"
     report.mkdir(parents=True, exist_ok=True)
@@ -499,16 +508,16 @@ def write_index(build: Path) -> None:
         writer.writeheader()
         for name, row in all_rows:
             writer.writerow({"notebook": name, **{k: row.get(k) for k in fields[1:]}})
-    for which, label in (("method", "report's method"), ("model", "model")):
-        print(f"ledger, {label}: " + ", ".join(f"{n} {v}" for v, n in counts[which].items()) +
-              f" ({len(all_rows)} claims)")
+    return counts
 
 
 
 #: The printed book (make pdf): A4, each chapter on a new page, no navigation, figures and
-#: displayed maths never split across pages.
+#: displayed maths never split across pages, the page number at the foot of every page.
 PRINT_CSS = """
-@page { size: A4; margin: 16mm 14mm; }
+@page { size: A4; margin: 18mm 14mm;
+        @bottom-center { content: counter(page) " / " counter(pages); font: 9pt sans-serif; }
+        @top-center { font: 9pt sans-serif; color: #555; } }
 section.chapter { break-before: page; }
 .book-nav, a.anchor-link { display: none !important; }
 img, .MathJax_Display, .jp-OutputArea-output, tr { break-inside: avoid; }
@@ -526,23 +535,30 @@ def write_print_page(report: Path) -> Path:
     open, the navigation left out."""
     from bs4 import BeautifulSoup
 
-    chapters = [report / f"{nb.stem}.html" for nb in sorted(NOTEBOOKS.glob("*.ipynb"))]
+    notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
+    chapters = [report / f"{nb.stem}.html" for nb in notebooks]
     book = BeautifulSoup(chapters[0].read_text(encoding="utf-8"), features="html.parser")
     index = BeautifulSoup((report / "index.html").read_text(encoding="utf-8"),
                           features="html.parser")
-    book.head.title.string = index.title.get_text()
+    book.head.title.string = BOOK_TITLE
     for style in index.head.find_all("style"):
         book.head.append(style)
     printed = book.new_tag("style")
-    printed.string = PRINT_CSS
+    # Each chapter's title at the head of its pages: a named page per chapter (CSS Paged
+    # Media, which Chromium prints), the book's title on the contents' pages.
+    printed.string = PRINT_CSS + "".join(
+        f"@page {name} {{ @top-center {{ content: {json.dumps(title, ensure_ascii=False)}; }} }}\n"
+        f"section.{name} {{ page: {name}; }}\n"
+        for name, title in [("contents", BOOK_TITLE)]
+        + [(f"chapter-{k}", chapter_title(nb)) for k, nb in enumerate(notebooks, 1)])
     book.head.append(printed)
     main = book.body.main
     main.clear()
     contents = book.new_tag("section", attrs={"class": "contents"})
     contents.extend(list(index.body.children))
     main.append(contents)
-    for page in chapters:
-        chapter = book.new_tag("section", attrs={"class": "chapter"})
+    for k, page in enumerate(chapters, 1):
+        chapter = book.new_tag("section", attrs={"class": f"chapter chapter-{k}"})
         chapter.extend(list(BeautifulSoup(page.read_text(encoding="utf-8"),
                                           features="html.parser").body.main.children))
         main.append(chapter)
@@ -555,15 +571,33 @@ def write_print_page(report: Path) -> Path:
     return path
 
 
-def check_pdf(pages: list[str], unembedded: list[str], titles: list[str]) -> list[str]:
+def _margins(page: str, number: int) -> tuple[str, bool, str]:
+    """A printed page's text split into its running head (the first line), whether its foot
+    gives ``number`` ("12 / 61"), and the rest."""
+    lines = page.strip().split("\n")
+    numbered = [k for k, line in enumerate(lines) if re.fullmatch(rf"{number} / \d+", line)]
+    body = [line for k, line in enumerate(lines[1:], 1) if k not in numbered[:1]]
+    return lines[0], bool(numbered), "\n".join(body)
+
+
+def check_pdf(pages: list[str], unembedded: list[str], titles: list[str],
+              book_title: str) -> list[str]:
     """What is wrong with a printed book: ``pages`` (each page's text), the fonts it uses but
-    does not embed, and the chapter ``titles`` it must hold, each on a page of its own."""
+    does not embed, and the chapter ``titles`` it must hold, each beginning a page. Every
+    page is numbered, and its head names its chapter (``book_title`` before the first)."""
     problems = [f"{len(pages)} pages: fewer than one per chapter and the contents"
                 ] if len(pages) < len(titles) + 1 else []
-    problems += [f"no page begins chapter {title!r}" for title in titles
-                 if not any(page.lstrip().startswith(title) for page in pages)]
-    problems += [f"page {k + 1}: raw or broken maths ({match.group()!r})"
-                 for k, page in enumerate(pages) for match in [RAW_MATHS.search(page)] if match]
+    running, begun = book_title, set()
+    for k, page in enumerate(pages, 1):
+        head, numbered, body = _margins(page, k)
+        running = next((t for t in titles if body.startswith(t)), running)
+        begun.add(running)
+        problems += [f"page {k}: no page number at its foot"] if not numbered else []
+        problems += [f"page {k}: its head reads {head!r}, not {running!r}"
+                     ] if head != running else []
+        problems += [f"page {k}: raw or broken maths ({match.group()!r})"
+                     for match in [RAW_MATHS.search(body)] if match]
+    problems += [f"no page begins chapter {title!r}" for title in titles if title not in begun]
     problems += [f"font {name} is not embedded" for name in unembedded]
     return problems
 
@@ -604,60 +638,128 @@ def command_pdf(_words: list[str]) -> int:
         return 1
     page = write_print_page(report)
     pdf = report / PDF_NAME
+    printed = pdf.with_suffix(".partial.pdf")  # the PDF only once it is checked
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                         "--disable-background-networking", f"--user-data-dir={profile}",
                         "--no-pdf-header-footer", "--virtual-time-budget=120000",
-                        f"--print-to-pdf={pdf}", page.as_uri()],
+                        f"--print-to-pdf={printed}", page.as_uri()],
                        check=True, capture_output=True, timeout=900)
-    texts, unembedded = _pdf_contents(pdf)
+    texts, unembedded = _pdf_contents(printed)
     titles = [chapter_title(nb) for nb in sorted(NOTEBOOKS.glob("*.ipynb"))]
-    problems = check_pdf(texts, unembedded, titles)
+    problems = check_pdf(texts, unembedded, titles, BOOK_TITLE)
     if problems:
-        print("make pdf: the printed book is wrong:\n  " + "\n  ".join(problems),
+        print(f"make pdf: the printed book ({printed}) is wrong:\n  " + "\n  ".join(problems),
               file=sys.stderr)
         return 1
-    print(f"wrote {pdf} ({len(texts)} pages)")
+    printed.replace(pdf)
+    write_index(BUILD)  # the index now links the PDF
+    problems = check_pages(report)
+    if problems:
+        print("make pdf: the index with its link to the PDF does not read as a book:\n  "
+              + "\n  ".join(problems), file=sys.stderr)
+        return 1
+    print(f"wrote {pdf} ({len(texts)} pages, the index links it)")
     return 0
 
 
 REPORT_OUTPUTS = ("notebooks", "report", "ledger", "figures", "ledger.csv")
+#: Each chapter's execution, kept between builds (tests/nbcache.py; the Makefile's rules).
+CACHE = BUILD / "cache"
 
 
-def render_chapter(executed: Path, notebook: Path) -> None:
-    """The page of one executed chapter of ``make report``, linked to its neighbours."""
+def discard_report(build: Path) -> None:
+    """Remove what ``make report`` put together, so that nothing stale looks finished."""
+    for name in REPORT_OUTPUTS:
+        target = build / name
+        # Two chapters executing side by side may both be removing it.
+        shutil.rmtree(target, ignore_errors=True) if target.is_dir() else target.unlink(
+            missing_ok=True)
+
+
+def _changed(path: Path) -> str:
+    """What a changed prerequisite of a cached execution (make's ``$?``) means to a reader."""
+    return "its code changed" if path.suffix == ".code" else f"{path.name} changed"
+
+
+def command_cache(words: list[str]) -> int:
+    """``make report``'s rule for one chapter: ``NOTEBOOK TARGET [CHANGED ...]`` executes the
+    notebook into ``TARGET`` (``<build>/cache/<chapter>.ipynb``), its ledger and figures into
+    ``<build>/cache/<chapter>/``; ``CHANGED`` (make's ``$?``) says why it runs.
+
+    The assembled report is removed first: it is out of date, and a failed or interrupted
+    run must not leave it looking finished. A failed run leaves its executed notebook in
+    ``<build>/failed/``; an interrupted one leaves nothing.
+    """
+    notebook, target, *changed = words
+    notebook, target = Path(notebook).resolve(), Path(target).resolve()
+    why = (", ".join(dict.fromkeys(_changed(Path(p)) for p in changed))
+           if target.exists() else "nothing cached")
+    print(f"== {notebook.stem}: executing ({why})", flush=True)
+    discard_report(BUILD)
+    files = target.with_suffix("")
+    shutil.rmtree(files, ignore_errors=True)
+    os.environ[course.ANSWERS_ENV] = "1"  # the book shows each model answer, collapsed
     chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
+    failed = target.with_suffix(".FAILED.ipynb")
+    kept = BUILD / "failed" / notebook.name
+    kept.unlink(missing_ok=True)  # an earlier failure of this chapter
+    try:
+        execute(notebook, target, {}, files, chapters.index(notebook) % (os.cpu_count() or 1))
+    except KeyboardInterrupt:
+        failed.unlink(missing_ok=True)
+        print(f"\nmake report: interrupted while executing {notebook.stem}; no report was "
+              "written", file=sys.stderr)
+        return 130
+    except Exception as error:  # noqa: BLE001 -- any failure: its notebook is kept, make stops
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(failed, kept)
+        print(f"{notebook.stem} failed: {error}\nmake report: the executed notebook is {kept}; "
+              "no report was written", file=sys.stderr)
+        return 1
+    print(f"== {notebook.stem}: executed", flush=True)
+    return 0
+
+
+def assemble_chapter(notebook: Path, staging: Path, chapters: list[Path]) -> None:
+    """One chapter of the book in ``staging``: the current notebook merged with its cached
+    execution (:func:`nbcache.merge`), its ledger and figures, and its page."""
+    executed = staging / "notebooks" / notebook.name
+    executed.parent.mkdir(parents=True, exist_ok=True)
+    merged = nbcache.merge(nbcache.read(notebook), nbcache.read(CACHE / notebook.name))
+    nbformat.write(nbformat.from_dict(merged), executed)
+    shutil.copytree(CACHE / notebook.stem, staging, dirs_exist_ok=True)
     k = chapters.index(notebook)
-    render(executed, executed.parent.parent / "report", chapters[k - 1] if k else None,
+    render(executed, staging / "report", chapters[k - 1] if k else None,
            chapters[k + 1] if k + 1 < len(chapters) else None)
 
 
 def command_report(_words: list[str]) -> int:
-    """Execute every notebook, render the pages and the index, and check the verdicts.
+    """Put the book together from the cached executions (the Makefile re-executed what
+    changed), render the pages and the index, and check the pages and the verdicts.
 
-    Everything is made in ``<build>/.report-partial`` and moved into place only when
-    all of it succeeded; the previous report is removed first, so a failed or
-    interrupted run leaves nothing stale that looks finished.
+    Everything is made in ``<build>/.report-partial`` and moved into place only when all
+    of it succeeded; the previous report is removed first, so a failed or interrupted run
+    leaves nothing stale that looks finished.
     """
     build = BUILD
     staging = build / ".report-partial"
-    os.environ[course.ANSWERS_ENV] = "1"  # the book shows each model answer, collapsed
-    for name in REPORT_OUTPUTS:
-        target = build / name
-        shutil.rmtree(target) if target.is_dir() else target.unlink(missing_ok=True)
+    discard_report(build)
     shutil.rmtree(staging, ignore_errors=True)
-    notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
+    chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
+    print(f"== the book: {len(chapters)} chapters from their executions in {CACHE}", flush=True)
     try:
-        failed = run_all(notebooks, staging, render_chapter)
-        if failed:
-            (build / "failed").mkdir(parents=True, exist_ok=True)
-            for notebook in failed:
-                shutil.move(staging / "notebooks" / f"{notebook.stem}.FAILED.ipynb",
-                            build / "failed" / notebook.name)
-            print(f"make report: the executed notebooks are in {build / 'failed'}; no report "
-                  "was written", file=sys.stderr)
-            return 1
-        write_index(staging)
+        for notebook in chapters:
+            try:
+                assemble_chapter(notebook, staging, chapters)
+            except (OSError, ValueError) as error:
+                print(f"make report: {notebook.stem}: {error} ({CACHE}); run make report, which "
+                      "executes what changed", file=sys.stderr)
+                return 1
+        counts = write_index(staging)
+        for which, label in (("method", "report's method"), ("model", "model")):
+            print(f"ledger, {label}: " + ", ".join(f"{n} {v}" for v, n in counts[which].items())
+                  + f" ({sum(counts[which].values())} claims)")
         write_book_assets(staging / "report")
         problems = check_pages(staging / "report")
         if problems:
@@ -670,7 +772,8 @@ def command_report(_words: list[str]) -> int:
                   "(edit that file, with the reason in the commit message):\n  "
                   + "\n  ".join(changes), file=sys.stderr)
             return 1
-        for name in REPORT_OUTPUTS:
+        # The index last: the Makefile takes it as the sign that the report is complete.
+        for name in sorted(REPORT_OUTPUTS, key=lambda name: name == "report"):
             if (staging / name).exists():
                 shutil.move(staging / name, build / name)
     except KeyboardInterrupt:
@@ -680,4 +783,3 @@ def command_report(_words: list[str]) -> int:
         shutil.rmtree(staging, ignore_errors=True)
     print(f"open {build / 'report' / 'index.html'}")
     return 0
-

@@ -30,6 +30,7 @@ from pathlib import Path
 import nbformat
 from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.paths import jupyter_runtime_dir
+from nbcache import CELL_METADATA
 from traitlets import CaselessStrEnum, default
 
 import course
@@ -41,8 +42,6 @@ KERNEL = "glider"
 EXPECTED_VERDICTS = ROOT / "tests" / "expected_verdicts.json"
 #: Where make writes: build/ beside the project, or the folder named by GLIDER_BUILD.
 BUILD = rp.build_folder()
-#: The cell metadata a stored notebook keeps.
-CELL_METADATA = ("tags", "jupyter")
 
 
 
@@ -122,7 +121,7 @@ def execute(notebook: Path, output: Path, parameters: dict[str, object], build: 
     failed = output.with_suffix(".FAILED.ipynb")
     for stale in (output, partial, failed):
         stale.unlink(missing_ok=True)
-    os.environ[rp.BUILD_ENV] = str(build)
+    os.environ[rp.BUILD_ENV] = str(build.resolve())  # the kernel runs in notebooks/
     os.environ["GLIDER_BATCH"] = "1"
     try:
         papermill.execute_notebook(
@@ -269,12 +268,11 @@ def command_cases(_words: list[str]) -> int:
     return sweep(cases_plan(), BUILD / "cases", "cases")
 
 
-def run_all(notebooks: list[Path], folder: Path, then: object = None,
+def run_all(notebooks: list[Path], folder: Path,
             parameters: dict[str, object] | None = None) -> list[Path]:
     """Execute ``notebooks`` side by side (one process per core) into ``folder/notebooks``,
-    with ``folder`` as their build and the same ``parameters``; ``then(executed, notebook)``
-    follows each run in its process.  Returns the notebooks that failed (their executed copy
-    is ``.FAILED``)."""
+    with ``folder`` as their build and the same ``parameters``.  Returns the notebooks that
+    failed (their executed copy is ``.FAILED``)."""
     failed = []
     workers = min(len(notebooks), os.cpu_count() or 1)
 
@@ -285,7 +283,7 @@ def run_all(notebooks: list[Path], folder: Path, then: object = None,
         print(f"{notebooks[k].stem} failed: {run.exception()}", file=sys.stderr)
         failed.append(notebooks[k])
 
-    side_by_side([(_run_one, (notebook, folder, then, parameters or {}, k % workers))
+    side_by_side([(_run_one, (notebook, folder, parameters or {}, k % workers))
                   for k, notebook in enumerate(notebooks)], done, workers)
     return failed
 
@@ -315,15 +313,12 @@ def _leave_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _run_one(notebook: Path, folder: Path, then: object, parameters: dict[str, object],
+def _run_one(notebook: Path, folder: Path, parameters: dict[str, object],
              position: int) -> None:
     # One write: two workers start at once, and print() writes the line and its end apart.
     sys.stdout.write(f"== {notebook.stem}: running\n")
     sys.stdout.flush()
-    executed = folder / "notebooks" / notebook.name
-    execute(notebook, executed, parameters, folder, position)
-    if then is not None:
-        then(executed, notebook)
+    execute(notebook, folder / "notebooks" / notebook.name, parameters, folder, position)
 
 
 def command_notebooks(_words: list[str]) -> int:

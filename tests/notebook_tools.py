@@ -6,7 +6,8 @@ Sub-commands::
     nbval [--probe] NB ...   pytest --nbval over stored notebooks (--probe: the round-off probe)
     run                      one parameterised run into build/runs/ (NB and P from the environment)
     sweep                    the parameter sweeps into build/sweep/
-    report                   execute every notebook and render build/report/ and build/ledger.csv
+    cache NB TARGET [WHY]    execute one chapter into make report's cache (the Makefile's rule)
+    report                   the book from the cache: build/report/ and build/ledger.csv
     exercises                every notebook with its model answers and their usual slips
 
 Each job lives in a module of its own: ``nbrun`` (executing), ``nbcheck`` (nbval, the probe,
@@ -29,7 +30,7 @@ import nbrun
 
 COMMANDS = {"notebooks": nbrun.command_notebooks, "nbval": nbcheck.command_nbval,
             "run": nbrun.command_run, "sweep": nbrun.command_sweep, "cases": nbrun.command_cases,
-            "report": book.command_report, "pdf": book.command_pdf,
+            "cache": book.command_cache, "report": book.command_report, "pdf": book.command_pdf,
             "exercises": exercises.command_exercises}
 
 

@@ -1044,14 +1044,16 @@ def serve() -> None:
     sys.stdout.close()
 
 
-def subset(every: int = 5) -> list[dict]:
-    """Every ``every``-th case, and every case of a name with fewer than ``every``: the fast
-    share that ``make test`` runs (CI runs them all, ``make stranger``)."""
-    everything = cases()
-    counts = Counter(case["public"] for case in everything)
-    return [
-        case for case in everything if case["id"] % every == 0 or counts[case["public"]] < every
-    ]
+def subset(every: int = 15) -> list[dict]:
+    """Every ``every``-th case of each public name, its first among them: the share that
+    ``make test`` runs, every name at least once (CI runs them all, ``make stranger``)."""
+    seen: Counter = Counter()
+    share = []
+    for case in cases():
+        if seen[case["public"]] % every == 0:
+            share.append(case)
+        seen[case["public"]] += 1
+    return share
 
 
 def run(selected: list[dict] | None = None, workers: int | None = None) -> list[dict]:

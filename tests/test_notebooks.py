@@ -246,23 +246,40 @@ def test_the_stored_chapters_render_as_a_book(tmp_path):
     chapters = printed.find_all("section", class_="chapter")
     assert [c.find("h1").get_text().split(" —")[0] for c in chapters] == [
         book.chapter_title(path) for path in NOTEBOOKS]
+    # Each chapter prints on pages of its own name, headed by its title (CSS Paged Media).
+    heads = printed.find_all("style")[-1].string
+    for k, (chapter, path) in enumerate(zip(chapters, NOTEBOOKS, strict=True), 1):
+        assert f"chapter-{k}" in chapter["class"]
+        assert (f'@page chapter-{k} {{ @top-center {{ content: "{book.chapter_title(path)}"; }} }}'
+                in heads)
+        assert f"section.chapter-{k} {{ page: chapter-{k}; }}" in heads
     assert printed.find("nav") is None and printed.find("h2", id="conclusions")
     assert printed.find_all("details") and all(d.has_attr("open")
                                                for d in printed.find_all("details"))
+    index = (report / "index.html").read_text(encoding="utf-8")
+    assert "<code>make pdf</code> prints the whole book" in index and "download>glider" not in index
+    (report / book.PDF_NAME).write_bytes(b"%PDF-1.4")  # as make pdf leaves it, then the index
+    book.write_index(tmp_path)
+    assert f'<a href="{book.PDF_NAME}" download>' in (report / "index.html").read_text("utf-8")
+    assert book.check_pages(report) == []
     (tmp_path / "notebooks" / "02_step_size.ipynb").unlink()
     assert "02_step_size.html: the link ../notebooks/02_step_size.ipynb leads nowhere" in (
         book.check_pages(report))
 
 
-def test_the_printed_book_is_checked_for_its_chapters_maths_and_fonts():
-    titles = ["1 · Data", "2 · Step size"]
-    pages = ["Contents", "1 · Data and the model", "text", "2 · Step size and more"]
-    assert book.check_pdf(pages, [], titles) == []
-    problems = book.check_pdf(["Contents", "1 · Data", "$$x$$ and \\frac{a}{b}"], ["Arial"],
-                              titles)
-    assert problems == ["no page begins chapter '2 · Step size'",
-                        "page 3: raw or broken maths ('$$')", "font Arial is not embedded"]
-    assert book.check_pdf(["Contents"], [], titles)[0] == (
+def test_the_printed_book_is_checked_for_its_chapters_heads_maths_and_fonts():
+    titles, book_title = ["1 · Data", "2 · Step size"], "The book"
+    pages = ["The book\n1 / 4\nContents", "1 · Data\n2 / 4\n1 · Data and the model",
+             "1 · Data\n3 / 4\ntext", "2 · Step size\n4 / 4\n2 · Step size and more"]
+    assert book.check_pdf(pages, [], titles, book_title) == []
+    problems = book.check_pdf(["The book\n1 / 3\nContents", "1 · Data\n2 / 3\n1 · Data",
+                               "The book\n3\n$$x$$ and \\frac{a}{b}"], ["Arial"], titles,
+                              book_title)
+    assert problems == ["page 3: no page number at its foot",
+                        "page 3: its head reads 'The book', not '1 · Data'",
+                        "page 3: raw or broken maths ('$$')",
+                        "no page begins chapter '2 · Step size'", "font Arial is not embedded"]
+    assert book.check_pdf(["The book\n1 / 1\nContents"], [], titles, book_title)[0] == (
         "1 pages: fewer than one per chapter and the contents")
 
 

@@ -19,8 +19,10 @@ def test_the_probe_covers_every_public_function_with_over_500_cases():
 
 
 def test_the_strangers_probe_finds_no_broken_case():
-    results = stranger.run(stranger.subset())
+    share = stranger.subset()  # every public name, about a tenth of the cases
+    assert {case["public"] for case in share} == {case["public"] for case in stranger.cases()}
+    results = stranger.run(share)
     broken = [f"[{r['outcome']}] {r['setup']} {r['call']} -> {r['detail']}" for r in results
               if r["outcome"] in stranger.BREAKS]
     assert not broken, "\n".join(broken)
-    assert Counter(r["outcome"] for r in results)["finite, checked"] > 50
+    assert Counter(r["outcome"] for r in results)["finite, checked"] >= 40
