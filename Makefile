@@ -45,13 +45,15 @@ $(STAMP): environment.txt
 setup: $(STAMP) ## Create .venv from environment.txt and install the "glider" Jupyter kernel
 
 test: $(STAMP) ## Unit tests and nbval over the stored outputs under the round-off probe, side by side
-	@# The two share nothing, so they run at once (one core each is enough for either to
-	@# keep the other busy); each one's output is printed whole when it finishes.
-	$(MAKE) --no-print-directory -j2 --output-sync=target test-unit test-probe
+	@# The two share nothing, so they run at once, the unit tests in one process (workers
+	@# would cost more CPU than they save while the probe keeps the other core busy); each
+	@# one's output is printed whole when it finishes.
+	$(MAKE) --no-print-directory -j2 --output-sync=target test-unit test-probe UNIT_WORKERS=0
 	@echo "make test: passed -- the unit tests, and every stored notebook output again under the round-off probe"
 
+UNIT_WORKERS ?= auto
 test-unit: $(STAMP) ## pytest over tests/, one worker per core
-	$(BIN)/python -m pytest -n auto
+	$(BIN)/python -m pytest -n $(UNIT_WORKERS)
 
 test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output compared)
 	$(TOOLS) nbval $(NOTEBOOKS)
@@ -116,7 +118,7 @@ cases: $(STAMP) ## Every chapter that takes CD, CL at each of Table 4.1's four c
 exercises: $(STAMP) ## Every chapter with answers=True: each check says right, and names a usual slip
 	$(TOOLS) exercises
 
-stranger: $(STAMP) ## The stranger's probe of the input contract, every case (make test runs every 15th)
+stranger: $(STAMP) ## The stranger's probe of the input contract, every case (CI runs it; make test does not)
 	$(BIN)/python tests/stranger.py
 
 bench: $(STAMP) ## Accuracy per cost against the report's own loop; writes build/bench.json

@@ -1044,18 +1044,6 @@ def serve() -> None:
     sys.stdout.close()
 
 
-def subset(every: int = 15) -> list[dict]:
-    """Every ``every``-th case of each public name, its first among them: the share that
-    ``make test`` runs, every name at least once (CI runs them all, ``make stranger``)."""
-    seen: Counter = Counter()
-    share = []
-    for case in cases():
-        if seen[case["public"]] % every == 0:
-            share.append(case)
-        seen[case["public"]] += 1
-    return share
-
-
 def run(selected: list[dict] | None = None, workers: int | None = None) -> list[dict]:
     """Every case (or ``selected``), spread over ``workers`` servers; the cases with results."""
     selected = cases() if selected is None else selected

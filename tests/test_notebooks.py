@@ -1,6 +1,8 @@
 """The stored notebooks: structure that keeps nbval and papermill stable, and the nbval guard."""
 
 import ast
+import contextlib
+import io
 import json
 import os
 import re
@@ -90,14 +92,17 @@ def test_a_reproduction_table_is_saved_and_shown(notebook):
 
 
 def test_nbval_fails_where_numbers_change(tmp_path):
-    """Change C_D in a copy, keep the stored outputs: nbval must fail on the number cells."""
-    source = ROOT / "notebooks" / "03_simulation.ipynb"
+    """Change C_D in a copy, keep the stored outputs: nbval must fail on the number cells.
+    The copy is 01 up to its first printed number, and its explorer."""
+    source = ROOT / "notebooks" / "01_data.ipynb"
     nb = nbformat.read(source, as_version=4)
-    cells = [c for c in nb.cells if c.cell_type == "code"]
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    first_number = next(k for k, c in enumerate(code) if 'print(f"steady glide' in c.source)
+    nb.cells = cells = code[:first_number + 1] + [c for c in code if "explore" in tags(c)]
     (parameters,) = [c for c in cells if "parameters" in tags(c)]
     assert "CD = 0.04" in parameters.source
     parameters.source = parameters.source.replace("CD = 0.04", "CD = 0.05")
-    copy = tmp_path / "03_simulation.ipynb"
+    copy = tmp_path / "01_data.ipynb"
     nbformat.write(nb, copy)
     env = {**os.environ, "GLIDER_BATCH": "1", "GLIDER_BUILD": str(tmp_path / "build"),
            "PYTHONPATH": str(ROOT)}
@@ -109,7 +114,7 @@ def test_nbval_fails_where_numbers_change(tmp_path):
     assert result.returncode == 1, result.stdout[-2000:]
     failed = {int(n) for n in re.findall(r"FAILED \S*::Cell (\d+)", result.stdout)}
     index = {k: c for k, c in enumerate(cells)}
-    number_cell = next(k for k, c in index.items() if 'print(f"equilibrium' in c.source)
+    number_cell = first_number
     imports_cell = next(k for k, c in index.items() if "import glider_helpers" in c.source)
     assert number_cell in failed
     assert imports_cell not in failed
@@ -118,8 +123,6 @@ def test_nbval_fails_where_numbers_change(tmp_path):
 
 def test_the_round_off_probe_fails_a_notebook_that_prints_round_off(tmp_path):
     """Store the outputs of a small notebook, then nbval it plainly and under the probe."""
-    import nbclient
-
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(source) for source in (
         "import math\nimport glider_helpers as gh",
         ("glider = gh.Glider()\nV_eq, theta_eq = gh.equilibrium(glider)\n"
@@ -129,8 +132,13 @@ def test_the_round_off_probe_fails_a_notebook_that_prints_round_off(tmp_path):
         "{glide.x[-1] - 100 * V_eq * math.cos(theta_eq):.3e} m')"),
     )])
     path = tmp_path / "roundoff.ipynb"
-    nbclient.NotebookClient(nb, kernel_name="glider", resources={"metadata": {"path": str(ROOT)}},
-                            timeout=120).execute()
+    namespace: dict = {}  # what each cell prints, run here (the plain nbval run checks it)
+    for count, cell in enumerate(nb.cells, 1):
+        with contextlib.redirect_stdout(io.StringIO()) as printed:
+            exec(cell.source, namespace)  # noqa: S102 -- the three cells above
+        cell.execution_count = count
+        cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=printed.getvalue())
+                        ] if printed.getvalue() else []
     nbformat.write(nb, path)
     flags = ["-q", "-rf", "-c", os.devnull]
     with ThreadPoolExecutor(2) as pool:  # two subprocesses: run them side by side

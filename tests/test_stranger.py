@@ -1,7 +1,6 @@
-"""The stranger's probe of the input contract (tests/stranger.py): a fast share of its cases
-here; all of them in CI (``make stranger``)."""
-
-from collections import Counter
+"""The stranger's probe of the input contract (tests/stranger.py) covers the public names;
+``make stranger`` (in CI) runs its cases, each in a process of its own, which make test leaves
+out to stay within 1.5 times make report."""
 
 import stranger
 
@@ -16,13 +15,3 @@ def test_the_probe_covers_every_public_function_with_over_500_cases():
     public = {name for module in (gh, rp, course) for name in module.__all__
               if callable(getattr(module, name))}
     assert public <= {case["public"] for case in every}
-
-
-def test_the_strangers_probe_finds_no_broken_case():
-    share = stranger.subset()  # every public name, about a tenth of the cases
-    assert {case["public"] for case in share} == {case["public"] for case in stranger.cases()}
-    results = stranger.run(share)
-    broken = [f"[{r['outcome']}] {r['setup']} {r['call']} -> {r['detail']}" for r in results
-              if r["outcome"] in stranger.BREAKS]
-    assert not broken, "\n".join(broken)
-    assert Counter(r["outcome"] for r in results)["finite, checked"] >= 40
