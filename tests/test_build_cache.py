@@ -37,24 +37,44 @@ else:
 '''
 
 
-@pytest.fixture
-def project(tmp_path):
-    """A copy of the project, its venv a stub with the real interpreter, whose stamp is newer
-    than environment.txt (so make does not rebuild it)."""
-    copy = tmp_path / "project"
+def copy_project(folder: Path) -> Path:
+    """A copy of the project in ``folder``, its venv a stub with the real interpreter, whose
+    stamp is newer than environment.txt (so make does not rebuild it)."""
+    copy = folder / "project"
+    copy.mkdir(parents=True)
     for name in ("Makefile", "glider_helpers.py", "environment.txt"):
-        copy.mkdir(exist_ok=True)
         shutil.copy2(ROOT / name, copy / name)
     shutil.copytree(ROOT / "notebooks", copy / "notebooks",
                     ignore=shutil.ignore_patterns("__pycache__", ".ipynb_checkpoints", "build"))
     shutil.copytree(ROOT / "tests", copy / "tests",
                     ignore=shutil.ignore_patterns("__pycache__"))
     (copy / "stub.py").write_text(STUB)
-    venv = tmp_path / "venv"
+    venv = folder / "venv"
     (venv / "bin").mkdir(parents=True)
     (venv / "bin" / "python").symlink_to(sys.executable)
     (venv / ".installed").touch()
     return copy
+
+
+@pytest.fixture
+def fresh(tmp_path):
+    """A copy of the project that make has not built."""
+    return copy_project(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """A copy of the project, built once (each test gets its own copy of it)."""
+    folder = tmp_path_factory.mktemp("built")
+    make(copy_project(folder))
+    return folder
+
+
+@pytest.fixture
+def project(built, tmp_path):
+    """A copy of the built project, file times and all (copy2), so make sees what it left."""
+    shutil.copytree(built, tmp_path, dirs_exist_ok=True, symlinks=True)
+    return tmp_path / "project"
 
 
 def make(project: Path, *arguments: str) -> tuple[list[str], str]:
@@ -94,15 +114,14 @@ def touch(path: Path) -> None:
 EVERY_CHAPTER = sorted([*(f"cache {name}" for name in CHAPTERS), "report"])
 
 
-def test_the_first_build_executes_every_chapter_and_the_second_nothing(project):
-    assert make(project)[0] == EVERY_CHAPTER
-    asked, printed = make(project)
+def test_the_first_build_executes_every_chapter_and_the_second_nothing(fresh):
+    assert make(fresh)[0] == EVERY_CHAPTER
+    asked, printed = make(fresh)
     assert asked == []
     assert "nothing changed since the last build" in printed
 
 
 def test_editing_prose_re_executes_nothing_but_puts_the_book_together_again(project):
-    make(project)
     edit(project / "notebooks" / "03_simulation.ipynb",
          lambda nb: first(nb, "markdown")["source"].append("\nOne more sentence."))
     assert make(project)[0] == ["report"]
@@ -110,14 +129,12 @@ def test_editing_prose_re_executes_nothing_but_puts_the_book_together_again(proj
 
 
 def test_a_chapter_summary_is_prose(project):
-    make(project)
     edit(project / "notebooks" / "02_step_size.ipynb",
          lambda nb: nb["metadata"].update(summary="Another summary."))
     assert make(project)[0] == ["report"]
 
 
 def test_editing_a_code_cell_re_executes_that_chapter_only(project):
-    make(project)
     edit(project / "notebooks" / "03_simulation.ipynb",
          lambda nb: first(nb, "code")["source"].append("\n# a comment is code"))
     assert make(project)[0] == ["cache 03_simulation", "report"]
@@ -125,7 +142,6 @@ def test_editing_a_code_cell_re_executes_that_chapter_only(project):
 
 def test_the_helper_a_module_beside_the_chapters_or_the_executor_re_executes_every_chapter(
         project):
-    make(project)
     for changed in ("glider_helpers.py", "notebooks/course.py", "notebooks/reproduction.py",
                     "tests/nbrun.py"):
         touch(project / changed)
@@ -133,7 +149,6 @@ def test_the_helper_a_module_beside_the_chapters_or_the_executor_re_executes_eve
 
 
 def test_the_lock_re_executes_every_chapter(project):
-    make(project)
     touch(project / "environment.txt")
     # -n: the lock would also rebuild the venv, which this copy's stub venv cannot do.
     build = project.parent / "build"
@@ -147,13 +162,11 @@ def test_the_lock_re_executes_every_chapter(project):
 
 
 def test_the_book_s_own_code_puts_it_together_again_without_executing(project):
-    make(project)
     touch(project / "tests" / "book.py")
     assert make(project)[0] == ["report"]
 
 
 def test_a_removed_report_is_put_together_again_from_the_cache(project):
-    make(project)
     (project.parent / "build" / "report" / "index.html").unlink()
     assert make(project)[0] == ["report"]
 

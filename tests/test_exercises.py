@@ -221,14 +221,19 @@ def test_every_chapter_links_a_term_where_it_first_uses_it(notebook):
     assert not unlinked
 
 
-def test_every_glossary_link_lands_on_its_entry_in_the_notebook_and_the_book(notebook, tmp_path):
+@pytest.fixture(scope="module")
+def data_page(tmp_path_factory):
+    """The page of 01, where the glossary is, as the book renders it."""
+    page = book.render(NOTEBOOKS[0], tmp_path_factory.mktemp("book"))
+    return BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
+
+
+def test_every_glossary_link_lands_on_its_entry_in_the_notebook_and_the_book(notebook, data_page):
     anchors = {anchor for anchor, _ in glossary.ENTRY.findall(glossary_text())}
     targets = re.findall(r"\]\((?:01_data\.ipynb)?#(glossary-[\w-]+)\)", "\n".join(
         c.source for c in nbformat.read(notebook, as_version=4).cells))
     assert targets and set(targets) <= anchors
-    page = book.render(NOTEBOOKS[0], tmp_path).read_text(encoding="utf-8")
-    soup = BeautifulSoup(page, "html.parser")
-    assert all(soup.find(id=anchor) is not None for anchor in set(targets))
+    assert all(data_page.find(id=anchor) is not None for anchor in set(targets))
 
 
 def test_the_first_use_finder_sees_past_headings_code_maths_and_other_links():
