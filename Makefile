@@ -88,23 +88,26 @@ JOBS := $(shell nproc 2>/dev/null || echo 2)
 # The digests are kept (make would delete them as intermediate files).
 .SECONDARY: $(CHAPTERS:%=$(REPORT_CACHE)/%.code)
 
-$(REPORT_CACHE)/%.code: notebooks/%.ipynb
+$(REPORT_CACHE)/%.code: notebooks/%.ipynb tests/nbcache.py
 	@$(BIN)/python tests/nbcache.py digest $< $@
 
 $(REPORT_CACHE)/%.ipynb: $(REPORT_CACHE)/%.code $(RUN_INPUTS) | $(STAMP)
 	@$(TOOLS) cache notebooks/$*.ipynb $@ $?
 
-$(REPORT_INDEX): $(EXECUTED) $(NOTEBOOKS) $(BOOK_INPUTS) $(STAMP)
+# What make report writes; one missing is written again (with the rest).
+REPORT_FILES := $(REPORT_INDEX) $(BUILD_DIR)/ledger.csv $(CHAPTERS:%=$(BUILD_DIR)/report/%.html) \
+	$(CHAPTERS:%=$(BUILD_DIR)/notebooks/%.ipynb) $(CHAPTERS:%=$(BUILD_DIR)/ledger/%.json)
+$(REPORT_FILES) &: $(EXECUTED) $(NOTEBOOKS) $(BOOK_INPUTS) $(STAMP)
 	@$(TOOLS) report
 
 report: $(STAMP) ## Execute what changed, then render build/report/index.html (GLIDER_BUILD moves build/)
 	@before=$$(stat -c %y $(REPORT_INDEX) 2>/dev/null); \
-	$(MAKE) --no-print-directory --silent --keep-going -j$(JOBS) $(REPORT_INDEX) || exit 1; \
+	$(MAKE) --no-print-directory --silent --keep-going -j$(JOBS) $(REPORT_FILES) || exit 1; \
 	if [ "$$before" = "$$(stat -c %y $(REPORT_INDEX))" ]; then \
 	    echo "make report: nothing changed since the last build; open $(REPORT_INDEX)"; fi
 
-pdf: $(STAMP) ## Print the report (make report first) to build/report/glider-report.pdf with the system Chromium
-	$(TOOLS) pdf
+pdf: report ## The report (brought up to date first) printed to build/report/glider-report.pdf by the system Chromium
+	@$(TOOLS) pdf
 
 run: $(STAMP) ## One notebook with parameters: make run NB=03_simulation P="-p CD 0.155 -p CL 5.746"
 	$(TOOLS) run

@@ -6,6 +6,7 @@ assets (CSS, MathJax), and a check that the pages read as a book.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import html
@@ -493,9 +494,9 @@ def write_index(build: Path) -> dict[str, dict[str, int]]:
     out.append(", ".join(f"{html.escape(n)}&nbsp;{html.escape(v)}" for n, v in packages))
     out += ["</p>", "<h2>Rebuild</h2>",
             ("<p><code>make report</code> re-executes a notebook only when its code, the "
-             "helper, the modules beside the chapters or the lock changed (the executions are "
-             "kept in <code>build/cache/</code>), then writes the pages and "
-             "<code>build/notebooks/</code>; <code>make pdf</code> prints the book; "
+             "helper, the modules beside the chapters, the lock or the executor changed (the "
+             "executions are kept in the build folder's <code>cache/</code>), then writes the "
+             "pages and the executed notebooks; <code>make pdf</code> prints the book; "
              "<code>make test</code> checks the stored notebook outputs; <code>make sweep</code> "
              "runs the parameter sweeps.</p>"),
             "</body></html>"]
@@ -521,12 +522,48 @@ PRINT_CSS = """
 section.chapter { break-before: page; }
 .book-nav, a.anchor-link { display: none !important; }
 img, .MathJax_Display, .jp-OutputArea-output, tr { break-inside: avoid; }
+h1, h2, h3, h4, h5 { break-after: avoid; }
+.jp-OutputArea-output, .jp-RenderedHTMLCommon pre { overflow: visible !important; }
+table { table-layout: fixed; width: 100%; font-size: 7pt; }
+td, th { overflow-wrap: anywhere; }
+""" + "".join(  # every table is a ledger: its ten columns in widths that fit A4
+    f"th:nth-child({k}) {{ width: {w}%; }}\n"
+    for k, w in enumerate((5, 6, 15, 5, 9, 9, 9, 9, 9, 24), 1)) + """
 body { max-width: none; }
 """
 #: Where the printed book goes, beside the pages.
 PDF_NAME = "glider-report.pdf"
 #: What printed maths must never show: TeX source that MathJax did not typeset, or its errors.
 RAW_MATHS = re.compile(r"\\frac|\\operatorname|\$\$|Math input error|Math Processing Error")
+
+
+PAGE_LINK = re.compile(r"(\d\d_[A-Za-z0-9_]+)\.html(?:#(.*))?|index\.html(?:#(.*))?|#(.*)")
+
+
+def _link_within(main: object, stems: list[str]) -> None:
+    """The printed book's links lead within it: chapter k's ids become ``c<k>-<id>`` (each
+    chapter has its own "Overview"), a link to a page or an id on it goes to that place in
+    the book, and a link to a file beside the pages (a notebook, the CSV) is left as text."""
+    sections = main.find_all("section", recursive=False)
+    for k, section in enumerate(sections):
+        for tag in section.find_all(id=True) if k else []:
+            tag["id"] = f"c{k}-{tag['id']}"
+    for k, section in enumerate(sections):
+        for link in section.find_all("a", href=True):
+            if EXTERNAL.match(link["href"]):
+                continue
+            match = PAGE_LINK.fullmatch(link["href"])
+            if match is None:
+                link.unwrap()
+                continue
+            page, on_page, on_index, here = match.groups()
+            if page is not None:
+                j = stems.index(page) + 1
+                link["href"] = f"#c{j}-{on_page}" if on_page else f"#c{j}"
+            elif match.group(0).startswith("index.html"):
+                link["href"] = f"#{on_index}" if on_index else "#contents"
+            else:
+                link["href"] = f"#c{k}-{here}" if k else f"#{here}"
 
 
 def write_print_page(report: Path) -> Path:
@@ -554,11 +591,11 @@ def write_print_page(report: Path) -> Path:
     book.head.append(printed)
     main = book.body.main
     main.clear()
-    contents = book.new_tag("section", attrs={"class": "contents"})
+    contents = book.new_tag("section", attrs={"class": "contents", "id": "contents"})
     contents.extend(list(index.body.children))
     main.append(contents)
     for k, page in enumerate(chapters, 1):
-        chapter = book.new_tag("section", attrs={"class": f"chapter chapter-{k}"})
+        chapter = book.new_tag("section", attrs={"class": f"chapter chapter-{k}", "id": f"c{k}"})
         chapter.extend(list(BeautifulSoup(page.read_text(encoding="utf-8"),
                                           features="html.parser").body.main.children))
         main.append(chapter)
@@ -566,6 +603,9 @@ def write_print_page(report: Path) -> Path:
         nav.decompose()
     for details in main.find_all("details"):
         details["open"] = ""
+        if details.summary is not None:
+            details.summary.string = "Answer"  # no button on paper
+    _link_within(main, [nb.stem for nb in notebooks])
     path = report / "print.html"
     path.write_text(str(book), encoding="utf-8")
     return path
@@ -590,7 +630,9 @@ def check_pdf(pages: list[str], unembedded: list[str], titles: list[str],
     running, begun = book_title, set()
     for k, page in enumerate(pages, 1):
         head, numbered, body = _margins(page, k)
-        running = next((t for t in titles if body.startswith(t)), running)
+        # A chapter begins with its heading, "<title> — report ..." (the contents' ledger
+        # has a heading of the title alone for each chapter).
+        running = next((t for t in titles if body.startswith(f"{t} — ")), running)
         begun.add(running)
         problems += [f"page {k}: no page number at its foot"] if not numbered else []
         problems += [f"page {k}: its head reads {head!r}, not {running!r}"
@@ -653,6 +695,7 @@ def command_pdf(_words: list[str]) -> int:
               file=sys.stderr)
         return 1
     printed.replace(pdf)
+    page.unlink()  # the page printed is the book's pages again, joined
     write_index(BUILD)  # the index now links the PDF
     problems = check_pages(report)
     if problems:
@@ -670,6 +713,9 @@ CACHE = BUILD / "cache"
 
 def discard_report(build: Path) -> None:
     """Remove what ``make report`` put together, so that nothing stale looks finished."""
+    if (build / "report" / PDF_NAME).exists():
+        print(f"make report: the old {PDF_NAME} goes with the old report; make pdf prints the "
+              "new one", flush=True)
     for name in REPORT_OUTPUTS:
         target = build / name
         # Two chapters executing side by side may both be removing it.
@@ -693,8 +739,9 @@ def command_cache(words: list[str]) -> int:
     """
     notebook, target, *changed = words
     notebook, target = Path(notebook).resolve(), Path(target).resolve()
-    why = (", ".join(dict.fromkeys(_changed(Path(p)) for p in changed))
-           if target.exists() else "nothing cached")
+    kept = BUILD / "failed" / notebook.name
+    why = (", ".join(dict.fromkeys(_changed(Path(p)) for p in changed)) if target.exists()
+           else "its last run failed" if kept.exists() else "nothing cached")
     print(f"== {notebook.stem}: executing ({why})", flush=True)
     discard_report(BUILD)
     files = target.with_suffix("")
@@ -702,20 +749,21 @@ def command_cache(words: list[str]) -> int:
     os.environ[course.ANSWERS_ENV] = "1"  # the book shows each model answer, collapsed
     chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
     failed = target.with_suffix(".FAILED.ipynb")
-    kept = BUILD / "failed" / notebook.name
     kept.unlink(missing_ok=True)  # an earlier failure of this chapter
+    with contextlib.suppress(OSError):
+        kept.parent.rmdir()  # gone when no chapter's failure is left in it
     try:
         execute(notebook, target, {}, files, chapters.index(notebook) % (os.cpu_count() or 1))
     except KeyboardInterrupt:
         failed.unlink(missing_ok=True)
-        print(f"\nmake report: interrupted while executing {notebook.stem}; no report was "
-              "written", file=sys.stderr)
+        print(f"\nmake report: interrupted while executing {notebook.stem}; the previous "
+              "report was removed", file=sys.stderr)
         return 130
     except Exception as error:  # noqa: BLE001 -- any failure: its notebook is kept, make stops
         kept.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(failed, kept)
-        print(f"{notebook.stem} failed: {error}\nmake report: the executed notebook is {kept}; "
-              "no report was written", file=sys.stderr)
+        print(f"{notebook.stem} failed:\n{str(error).strip()}\nmake report: the executed "
+              f"notebook is {kept}; the previous report was removed", file=sys.stderr)
         return 1
     print(f"== {notebook.stem}: executed", flush=True)
     return 0
@@ -728,7 +776,8 @@ def assemble_chapter(notebook: Path, staging: Path, chapters: list[Path]) -> Non
     executed.parent.mkdir(parents=True, exist_ok=True)
     merged = nbcache.merge(nbcache.read(notebook), nbcache.read(CACHE / notebook.name))
     nbformat.write(nbformat.from_dict(merged), executed)
-    shutil.copytree(CACHE / notebook.stem, staging, dirs_exist_ok=True)
+    # Copied as new files: make compares the report's files with what they are made from.
+    shutil.copytree(CACHE / notebook.stem, staging, dirs_exist_ok=True, copy_function=shutil.copy)
     k = chapters.index(notebook)
     render(executed, staging / "report", chapters[k - 1] if k else None,
            chapters[k + 1] if k + 1 < len(chapters) else None)
@@ -747,7 +796,8 @@ def command_report(_words: list[str]) -> int:
     discard_report(build)
     shutil.rmtree(staging, ignore_errors=True)
     chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
-    print(f"== the book: {len(chapters)} chapters from their executions in {CACHE}", flush=True)
+    print(f"== the book: the {len(chapters)} chapters' current notebooks, each with the outputs "
+          f"of its last execution ({CACHE})", flush=True)
     try:
         for notebook in chapters:
             try:

@@ -31,9 +31,14 @@ with open(build.parent / "asked", "a") as log:
               + "\\n")
 if sys.argv[1] == "cache":
     Path(sys.argv[3]).write_text("executed")
-else:
-    (build / "report").mkdir(parents=True, exist_ok=True)
+else:  # what make report writes
+    for chapter in sorted(Path("notebooks").glob("*.ipynb")):
+        for path in (f"report/{chapter.stem}.html", f"notebooks/{chapter.name}",
+                     f"ledger/{chapter.stem}.json"):
+            (build / path).parent.mkdir(parents=True, exist_ok=True)
+            (build / path).write_text("a page")
     (build / "report" / "index.html").write_text("the book")
+    (build / "ledger.csv").write_text("the ledger")
 '''
 
 
@@ -162,12 +167,16 @@ def test_the_lock_re_executes_every_chapter(project):
 
 
 def test_the_book_s_own_code_puts_it_together_again_without_executing(project):
-    touch(project / "tests" / "book.py")
-    assert make(project)[0] == ["report"]
+    # The digest's code too: the digests are computed again, and are the same.
+    for changed in ("tests/book.py", "tests/nbcache.py"):
+        touch(project / changed)
+        assert make(project)[0] == ["report"], changed
 
 
-def test_a_removed_report_is_put_together_again_from_the_cache(project):
-    (project.parent / "build" / "report" / "index.html").unlink()
+@pytest.mark.parametrize("removed", ["report/index.html", "ledger.csv",
+                                     "report/03_simulation.html", "ledger/02_step_size.json"])
+def test_a_removed_output_is_put_together_again_from_the_cache(project, removed):
+    (project.parent / "build" / removed).unlink()
     assert make(project)[0] == ["report"]
 
 

@@ -262,6 +262,13 @@ def test_the_stored_chapters_render_as_a_book(tmp_path):
                 in heads)
         assert f"section.chapter-{k} {{ page: chapter-{k}; }}" in heads
     assert printed.find("nav") is None and printed.find("h2", id="conclusions")
+    # Its links lead within the book (a PDF has no pages beside it), each to an id it has once.
+    ids = [tag["id"] for tag in printed.find_all(id=True)]
+    hrefs = [a["href"] for a in printed.find_all("a", href=True)]
+    assert len(ids) == len(set(ids))
+    assert all(h.startswith(("#", "http")) for h in hrefs)
+    assert {h[1:] for h in hrefs if h.startswith("#")} <= set(ids)
+    assert "#c1-glossary-equilibrium" in hrefs  # a glossary link of a later chapter
     assert printed.find_all("details") and all(d.has_attr("open")
                                                for d in printed.find_all("details"))
     index = (report / "index.html").read_text(encoding="utf-8")
@@ -277,10 +284,12 @@ def test_the_stored_chapters_render_as_a_book(tmp_path):
 
 def test_the_printed_book_is_checked_for_its_chapters_heads_maths_and_fonts():
     titles, book_title = ["1 · Data", "2 · Step size"], "The book"
-    pages = ["The book\n1 / 4\nContents", "1 · Data\n2 / 4\n1 · Data and the model",
-             "1 · Data\n3 / 4\ntext", "2 · Step size\n4 / 4\n2 · Step size and more"]
+    # Page 2 begins with the contents' ledger of chapter 2, under the chapter's title alone.
+    pages = ["The book\n1 / 5\nContents", "The book\n2 / 5\n2 · Step size\nits ledger",
+             "1 · Data\n3 / 5\n1 · Data — the model", "1 · Data\n4 / 5\ntext",
+             "2 · Step size\n5 / 5\n2 · Step size — and more"]
     assert book.check_pdf(pages, [], titles, book_title) == []
-    problems = book.check_pdf(["The book\n1 / 3\nContents", "1 · Data\n2 / 3\n1 · Data",
+    problems = book.check_pdf(["The book\n1 / 3\nContents", "1 · Data\n2 / 3\n1 · Data — x",
                                "The book\n3\n$$x$$ and \\frac{a}{b}"], ["Arial"], titles,
                               book_title)
     assert problems == ["page 3: no page number at its foot",
