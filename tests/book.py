@@ -560,7 +560,7 @@ def _link_within(main: object, stems: list[str]) -> None:
             if page is not None:
                 j = stems.index(page) + 1
                 link["href"] = f"#c{j}-{on_page}" if on_page else f"#c{j}"
-            elif match.group(0).startswith("index.html"):
+            elif here is None:  # the index: the contents section
                 link["href"] = f"#{on_index}" if on_index else "#contents"
             else:
                 link["href"] = f"#c{k}-{here}" if k else f"#{here}"
