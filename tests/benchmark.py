@@ -27,6 +27,7 @@ import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 
+import book
 import nbformat
 import numpy as np
 
@@ -47,8 +48,6 @@ EXPLORE_CALL = re.compile(r"course\.explore\((\w+)")
 #: make report that executes nothing, and one after an edit of one chapter's prose, as
 #: multiples of a full make report in the same run; make test as a multiple of that full one.
 REBUILD_TARGETS = {"no-op": 0.1, "prose": 0.2, "make test": 1.5}
-#: What make report writes: two builds of the same sources must be these, byte for byte.
-REPORT_TREE = ("report", "notebooks", "ledger", "figures", "ledger.csv")
 
 
 def appendix_c(V_init: float, th_init: float, t_end: float, t_step: float,
@@ -303,8 +302,9 @@ def make_report(project: Path, build: Path) -> tuple[float, list[str]]:
 
 
 def report_tree(build: Path) -> dict[str, str]:
-    """Every file make report wrote, by path: its SHA-256."""
-    files = [path for name in REPORT_TREE for path in
+    """Every file make report wrote, by path: its SHA-256 (two builds of the same sources
+    must give the same)."""
+    files = [path for name in book.REPORT_OUTPUTS for path in
              ([build / name] if (build / name).is_file() else (build / name).rglob("*"))
              if path.is_file()]
     return {str(path.relative_to(build)): hashlib.sha256(path.read_bytes()).hexdigest()

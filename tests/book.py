@@ -544,11 +544,9 @@ def _link_within(main: object, stems: list[str]) -> None:
     """The printed book's links lead within it: chapter k's ids become ``c<k>-<id>`` (each
     chapter has its own "Overview"), a link to a page or an id on it goes to that place in
     the book, and a link to a file beside the pages (a notebook, the CSV) is left as text."""
-    sections = main.find_all("section", recursive=False)
-    for k, section in enumerate(sections):
-        for tag in section.find_all(id=True) if k else []:
+    for k, section in enumerate(main.find_all("section", recursive=False)):
+        for tag in section.find_all(id=True) if k else []:  # the contents keep theirs
             tag["id"] = f"c{k}-{tag['id']}"
-    for k, section in enumerate(sections):
         for link in section.find_all("a", href=True):
             if EXTERNAL.match(link["href"]):
                 continue
@@ -822,7 +820,7 @@ def command_report(_words: list[str]) -> int:
                   "(edit that file, with the reason in the commit message):\n  "
                   + "\n  ".join(changes), file=sys.stderr)
             return 1
-        # The index last: the Makefile takes it as the sign that the report is complete.
+        # The pages last: make report reads the index's time to say whether it rebuilt.
         for name in sorted(REPORT_OUTPUTS, key=lambda name: name == "report"):
             if (staging / name).exists():
                 shutil.move(staging / name, build / name)

@@ -156,13 +156,9 @@ def test_the_helper_a_module_beside_the_chapters_or_the_executor_re_executes_eve
 def test_the_lock_re_executes_every_chapter(project):
     touch(project / "environment.txt")
     # -n: the lock would also rebuild the venv, which this copy's stub venv cannot do.
-    build = project.parent / "build"
-    result = subprocess.run(
-        ["make", "-n", f"VENV={project.parent / 'venv'}", str(build / "report" / "index.html")],
-        cwd=project, capture_output=True, text=True, timeout=60, check=True,
-        env={**os.environ, "GLIDER_BUILD": str(build), "MAKEFLAGS": ""})
-    executed = sorted(line.split()[3] for line in result.stdout.splitlines()
-                      if "notebook_tools.py cache " in line)
+    _, printed = make(project, "-n", str(project.parent / "build" / "report" / "index.html"))
+    executed = sorted(line.split()[3] for line in printed.splitlines()
+                      if "stub.py cache " in line)
     assert executed == [f"notebooks/{name}.ipynb" for name in CHAPTERS]
 
 
