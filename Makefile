@@ -70,7 +70,7 @@ test-notebooks: $(STAMP) ## pytest --nbval over notebooks/ (every cell's output 
 test-probe: $(STAMP) ## nbval with the last bits of the arithmetic moved: every output as stored, no round-off printed
 	$(BIN)/python tests/nbcheck.py --probe $(NOTEBOOKS)
 
-notebooks: $(STAMP) ## Re-execute every notebook from a clean kernel and store it (a failure stores none)
+notebooks: $(STAMP) ## Re-execute every notebook (or NB=...) from a clean kernel and store it (a failure stores none)
 	$(BOOK) notebooks
 
 LAB_COPIES := notebooks/my_copies
@@ -101,7 +101,7 @@ sweep: $(STAMP) ## The cases, two off Table 4.1, explorers at their sliders' end
 cases: $(STAMP) ## Every chapter that takes CD, CL at each of Table 4.1's four cases, side by side (CI runs it)
 	$(BOOK) cases
 
-exercises: $(STAMP) ## Every chapter with answers=True: each check says right, and names a usual slip
+exercises: $(STAMP) ## Every chapter (or NB=...) with answers=True: each check says right, and names a usual slip
 	$(BIN)/python tests/exercises.py
 
 stranger: $(STAMP) ## The stranger's probe of the input contract, every case (CI runs it; make test does not)

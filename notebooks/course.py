@@ -17,7 +17,8 @@ from typing import Any
 
 from glider_helpers import _describe, _kind, _real, _unattended
 
-__all__ = ["UNIT_SLIPS", "USUAL_SLIPS", "check", "explore", "factor_slips"]
+__all__ = ["DIGITS", "PRECISION_RULE", "UNIT_SLIPS", "USUAL_SLIPS", "check", "explore",
+           "factor_slips", "figures", "last_figure"]
 
 #: Set (to anything but "" or "0") by ``make sweep``: an unattended explorer then also draws
 #: at each slider's two ends (the other sliders at their defaults), so that a slider range
@@ -71,41 +72,90 @@ UNIT_SLIPS = {
 }
 
 
-def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
-          rel: float = 0.01, hint: str = "", undefined: str = "",
-          slips: dict[str, float] | None = None, why: str = "") -> None:
-    """Say whether a reader's ``answer`` to ``exercise`` is right: within ``rel`` (relative)
-    of ``expected`` [unit], which the notebook computes from the model, never types in.
+#: The course's one precision rule, which the README and each chapter's first exercise state.
+PRECISION_RULE = (
+    "Give each answer to 3 significant figures, unless the question asks for another "
+    "precision; an answer within one unit of its last figure is right, since rounding a "
+    "step on the way can move the last figure by one.")
+#: The significant figures a question asks for unless it says otherwise.
+DIGITS = 3
 
-    ``None`` is "not answered yet".  A wrong answer that is a known slip is told which one:
-    the sign, a factor of 2 or 1/2 (:data:`USUAL_SLIPS`), the other unit (:data:`UNIT_SLIPS`)
-    and the exercise's own ``slips`` (what went wrong: the wrong answer it gives [unit],
-    computed by the chapter: the start values for the steady ones, the other case, log10 for
-    ln, ...).  Any other wrong answer gets ``hint``, which points at the step, never at the
-    answer's formula.  A right answer is shown with the model's value and ``why``, the one
-    line the exercise was for.  ``rel`` in (0, 0.2] keeps every slip outside the tolerance;
-    ``expected`` must not be 0 (nothing is relative to 0).  ``undefined``: why this run's
-    case has no answer (a flight with no crests to measure, say); the check then says so, and
-    ``expected`` is not read.
+
+def figures(value: float, digits: int) -> str:
+    """``value`` to ``digits`` significant figures, in plain decimals (no exponent) for the
+    sizes an answer has: 1170 for 1170.4 at 3, 0.000381 for 0.000381398."""
+    value = _real("value", value, "")
+    if value == 0:
+        return "0"
+    exponent = math.floor(math.log10(abs(value)))
+    if not -6 <= exponent < 9:
+        return f"{value:.{digits}g}"
+    rounded = round(value, digits - 1 - exponent)
+    return f"{rounded:.{max(0, digits - 1 - exponent)}f}"
+
+
+def last_figure(expected: float, digits: int) -> float:
+    """One unit of the ``digits``-th significant figure of ``expected``: the tolerance of an
+    answer asked to that precision [the answer's unit]."""
+    return 10.0 ** (math.floor(math.log10(abs(expected))) - digits + 1)
+
+
+def _figures_given(value: float) -> int:
+    """How many significant figures a typed answer has: 2 for 8.6, 0.21 or 20 (a whole
+    number's zeros count: 20 is read as 2 figures, not 1), 3 for 45.1; an answer computed in
+    code has all of a float's."""
+    if value == int(value) and abs(value) >= 1:
+        return len(str(int(abs(value))))
+    for n in range(1, 17):
+        if float(f"{value:.{n}g}") == value:
+            return n
+    return 17
+
+
+def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
+          digits: int = DIGITS, hint: str = "", undefined: str = "",
+          slips: dict[str, float] | None = None, why: str = "") -> None:
+    """Say whether a reader's ``answer`` to ``exercise`` is right: to ``digits`` significant
+    figures of ``expected`` [unit] (within one unit of the last, :data:`PRECISION_RULE`),
+    which the notebook computes from the model, never types in.
+
+    ``None`` is "not answered yet".  The answers that are not right are told, in this order:
+    a right answer given to fewer figures than asked (8.6 for 8.58), that it is right to so
+    many and how many to give; a known slip, which one: the sign, a factor of 2 or 1/2
+    (:data:`USUAL_SLIPS`), the other unit (:data:`UNIT_SLIPS`) and the exercise's own
+    ``slips`` (what went wrong: the wrong answer it gives [unit], computed by the chapter);
+    an answer right to one figure fewer than asked, to keep the figures through the steps;
+    any other, ``hint``, which points at the step, never at the answer's formula.  A right
+    answer is shown with the model's value and ``why``, the one line the exercise was for.
+    ``digits`` in 1..6; ``expected`` must not be 0 (the figures of 0 are undefined).
+    ``undefined``: why this run's case has no answer (a flight with no crests to measure,
+    say); the check then says so, and ``expected`` is not read.
     """
     if _kind("undefined", undefined, str, "a string (why there is no answer here)"):
         print(f"Exercise {exercise}: not defined for this run -- {undefined}. With the "
               "chapter's default parameters it is.")
         return
     expected = _real("expected", expected, unit)
-    rel = _real("rel", rel, "", above=0.0, at_most=0.2)
+    if isinstance(digits, bool) or not isinstance(digits, int) or not 1 <= digits <= 6:
+        raise ValueError(f"digits must be an integer in [1, 6] (significant figures); got "
+                         f"{_describe(digits)}")
     _kind("why", why, str, "a string (what the exercise shows)")
+    if expected == 0:
+        raise ValueError(f"exercise {exercise}: expected must not be 0 (it has no significant "
+                         "figures)")
+    tolerance = last_figure(expected, digits)
     known = _known_slips(expected, unit, slips)
-    model = f"{expected:.6g} {unit}".rstrip()
+    def shown(number: float, n: int) -> str:
+        return f"{figures(number, n)} {unit}".rstrip()
+
     why = f" {why}" if why else ""
 
-    if expected == 0:
-        raise ValueError(f"exercise {exercise}: expected must not be 0 (rel is relative to it)")
     if answer is None:
         print(f"Exercise {exercise}: not answered yet -- write your answer above, then run both "
               "cells.")
         if os.environ.get(ANSWERS_ENV, "") not in ("", "0"):
-            print(f"{MODEL_ANSWER} {model}.{why}")
+            print(f"{MODEL_ANSWER} {shown(expected, digits)}, to the {digits} significant "
+                  f"figures asked (within {shown(tolerance, 1)} is right).{why}")
         return
     try:
         value = _real("answer", answer, unit)
@@ -113,13 +163,24 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
         print(f"Exercise {exercise}: not yet -- the answer must be a finite number, without "
               f"quotes; got {_describe(answer)}.")
         return
-    slip = _nearest_slip(value, expected, known, rel)
-    if abs(value - expected) <= rel * abs(expected):
-        shown = f"{value:.4g} {unit}".rstrip()
-        print(f"Exercise {exercise}: right ({shown}; the model's value is {model}, within "
-              f"{100 * rel:g} %).{why}")
+    off = abs(value - expected)
+    if off <= tolerance * (1 + 1e-9):  # the margin: a typed 8.58 against 8.575 + round-off
+        print(f"Exercise {exercise}: right ({shown(value, digits)}; the model's value is "
+              f"{shown(expected, digits + 2)}).{why}")
+        return
+    slip, slip_value = _nearest_slip(value, expected, known, tolerance / abs(expected))
+    given = _figures_given(value)
+    coarse = given < digits and off <= last_figure(expected, given) * (1 + 1e-9)
+    if coarse and (slip is None or off <= abs(value - slip_value)):
+        plural = "s" if given > 1 else ""
+        print(f"Exercise {exercise}: right to {given} significant figure{plural} -- give "
+              f"{digits}, as the question asks.")
     elif slip:
         print(f"Exercise {exercise}: not yet -- check {slip}.")
+    elif digits > 2 and off <= last_figure(expected, digits - 1):
+        print(f"Exercise {exercise}: not yet -- right to {digits - 1} significant figures but "
+              f"not to {digits}: carry every figure through the steps and round only the "
+              "answer.")
     else:
         print(f"Exercise {exercise}: not yet -- {hint or 'go through the steps above again.'}")
 
@@ -149,9 +210,10 @@ SLIP_ROUNDING = 0.01
 
 
 def _nearest_slip(value: float, expected: float, known: dict[str, float],
-                  rel: float) -> str | None:
-    """The known slip ``value`` is, or None: the nearest one within its window, ``rel`` or
-    :data:`SLIP_ROUNDING` wide but never reaching halfway to the right answer."""
+                  rel: float) -> tuple[str | None, float]:
+    """The known slip ``value`` is and its wrong answer, or (None, nan): the nearest one
+    within its window, ``rel`` or :data:`SLIP_ROUNDING` wide but never reaching halfway to
+    the right answer."""
     matches = []
     for name, wrong in known.items():
         if wrong == 0:
@@ -159,5 +221,5 @@ def _nearest_slip(value: float, expected: float, known: dict[str, float],
         distance = abs(value - wrong) / abs(wrong)
         window = max(rel, min(SLIP_ROUNDING, 0.5 * abs(wrong - expected) / abs(wrong)))
         if distance <= window:
-            matches.append((distance, name))
-    return min(matches)[1] if matches else None
+            matches.append((distance, name, wrong))
+    return min(matches)[1:] if matches else (None, math.nan)

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 import nbformat
-from book.run import BUILD, NOTEBOOKS, run_all
+from book.run import BUILD, chosen_chapters, run_all
 
 import course
 
@@ -43,8 +43,19 @@ def slips_of(source: str) -> dict[str, str]:
     return found
 
 
+def digits_of(source: str) -> int:
+    """The significant figures a check cell asks for (its ``digits=``, or the course's)."""
+    given = next((k.value for k in check_call(source).keywords if k.arg == "digits"), None)
+    return course.DIGITS if given is None else ast.literal_eval(given)
+
+
+#: The first line of the copy of a check given the model answer to one figure fewer.
+ROUNDED = "# rounded: to one significant figure fewer than asked"
+
+
 def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
-    """``nb`` with, after each check cell, one copy per slip that checks the slipped answer."""
+    """``nb`` with, after each check cell, one copy per slip that checks the slipped answer,
+    then one that checks the model answer rounded to one figure fewer than asked."""
     cells = []
     for cell in nb.cells:
         cells.append(cell)
@@ -53,11 +64,20 @@ def with_slips(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
         call = check_call(cell.source)
         segment = ast.get_source_segment(cell.source, call.args[1])
         start = cell.source.index(segment, cell.source.index("course.check("))
+        # The wrong answer replaces the answer in the check call only.
+        before, after = cell.source[:start], cell.source[start + len(segment):]
+
+        def replaced(wrong: str, before: str = before, after: str = after) -> str:
+            return f"{before}({wrong}){after}"
+
         for slip, wrong in slips_of(cell.source).items():
-            # The slipped answer replaces the answer in the check call only.
-            source = cell.source[:start] + f"({wrong})" + cell.source[start + len(segment):]
-            cells.append(nbformat.v4.new_code_cell(f"# slip: {slip}\n{source}",
+            cells.append(nbformat.v4.new_code_cell(f"# slip: {slip}\n{replaced(wrong)}",
                                                    metadata={"tags": ["slip"]}))
+        fewer = digits_of(cell.source) - 1
+        if fewer >= 2:  # one figure is no answer to round: 1000 for 1170 reads as four
+            rounded = "float(format(" + segment + ", '." + str(fewer) + "g'))"  # as typed
+            cells.append(nbformat.v4.new_code_cell(f"{ROUNDED}\n{replaced(rounded)}",
+                                                   metadata={"tags": ["rounded"]}))
     nb.cells = cells
     return nb
 
@@ -80,6 +100,16 @@ def verify(executed: Path) -> list[str]:
             problems.append(f"{executed.stem} exercise {number}: {verdict or '(nothing printed)'}")
         rejected = []
         for copy in cells[k + 1:]:
+            if "rounded" in copy.metadata.get("tags", []):
+                fewer = digits_of(cell.source) - 1
+                said = _printed(copy)
+                # Rounded to one figure fewer, the answer is either still within one unit of
+                # the asked figure (0.21 for 0.2104: right) or told it is right to fewer.
+                if ": right (" not in said and f": right to {fewer} significant figure" not in said:
+                    problems.append(f"{executed.stem} exercise {number}: its answer to {fewer} "
+                                    f"significant figures gives {said.strip()!r}")
+                rejected.append(f"to {fewer} figures: {said.split(': ', 1)[-1].strip()}")
+                continue
             if "slip" not in copy.metadata.get("tags", []):
                 break
             slip = copy.source.split("\n", 1)[0].removeprefix("# slip: ")
@@ -98,7 +128,7 @@ def command_exercises(_words: list[str]) -> int:
     sources = folder / "sources"
     sources.mkdir(parents=True)
     chapters = []
-    for notebook in sorted(NOTEBOOKS.glob("*.ipynb")):
+    for notebook in chosen_chapters():
         nbformat.write(with_slips(nbformat.read(notebook, as_version=4)), sources / notebook.name)
         chapters.append(sources / notebook.name)
     failed = run_all(chapters, folder, parameters={"answers": True})

@@ -44,7 +44,7 @@ def checked(capsys, *args, **kwargs):
 
 
 def test_a_right_answer_is_right(capsys):
-    assert "Exercise 9.1: right" in checked(capsys, "9.1", 25.85, 25.8, "m/s", rel=0.01)
+    assert "Exercise 9.1: right" in checked(capsys, "9.1", 25.81, 25.8, "m/s")
 
 
 def test_no_answer_is_not_answered_yet(capsys):
@@ -54,26 +54,53 @@ def test_no_answer_is_not_answered_yet(capsys):
 @pytest.mark.parametrize(("answer", "slip"), [
     (-25.8, "the sign"), (51.6, "a factor of 2"), (12.9, "a factor of 1/2")])
 def test_the_usual_slips_are_named(capsys, answer, slip):
-    out = checked(capsys, "9.1", answer, 25.8, "m/s", rel=0.01)
+    out = checked(capsys, "9.1", answer, 25.8, "m/s")
     assert "not yet" in out and slip in out
 
 
 def test_degrees_for_radians_is_named(capsys):
-    out = checked(capsys, "9.2", math.degrees(-0.027), -0.027, "rad", rel=0.01)
+    out = checked(capsys, "9.2", math.degrees(-0.027), -0.027, "rad")
     assert "not yet" in out and "degrees" in out
 
 
 def test_another_wrong_answer_gets_the_hint(capsys):
-    out = checked(capsys, "9.3", 30.0, 25.8, "m/s", rel=0.01, hint="V grows like sqrt(m).")
+    out = checked(capsys, "9.3", 30.0, 25.8, "m/s", hint="V grows like sqrt(m).")
     assert "not yet" in out and "V grows like sqrt(m)." in out
 
 
 def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
     with pytest.raises(ValueError, match="expected must not be 0"):
         course.check("9.4", None, 0.0, "")
-    # Beyond 20 % a factor of 2 or 1/2 could come close; no exercise needs that much.
-    with pytest.raises(ValueError, match=r"rel .*0\.2"):
-        course.check("9.4", None, 1.0, "", rel=0.5)
+    with pytest.raises(ValueError, match=r"digits must be an integer in \[1, 6\]"):
+        course.check("9.4", None, 1.0, "", digits=0)
+
+
+@pytest.mark.parametrize(("answer", "expected", "digits", "said"), [
+    (8.6, 8.575, 3, "right to 2 significant figures -- give 3, as the question asks."),
+    (20, 20.4, 3, "right to 2 significant figures -- give 3, as the question asks."),  # 20: two
+    (0.7, 0.6512, 3, "right to 1 significant figure -- give 3, as the question asks."),
+    (30, 25.8, 3, "not yet -- rethink the method."),  # a whole 30 is two figures: wrong at two
+    (45.1, 45.1304, 5, "right to 3 significant figures -- give 5, as the question asks."),
+    (8.58, 8.575, 3, "right (8.58 m; the model's value is 8.5750 m)."),
+    (8.57, 8.575, 3, "right (8.57 m; the model's value is 8.5750 m)."),  # a unit: a step rounded
+    (0.21, 0.21043, 3, "right (0.210 m; the model's value is 0.21043 m)."),  # 0.210 is 0.21
+    (21.2, 21.39, 3, ("not yet -- right to 2 significant figures but not to 3: carry every "
+                      "figure through the steps and round only the answer.")),
+    (21.21, 21.39, 3, "not yet -- right to 2 significant figures but not to 3"),
+])
+def test_precision_is_answered_as_precision_never_as_a_method(capsys, answer, expected, digits,
+                                                               said):
+    assert said in checked(capsys, "9.6", answer, expected, "m", digits=digits,
+                           hint="rethink the method.")
+
+
+def test_a_named_slip_typed_exactly_beats_the_precision_message(capsys):
+    # 3.3's "rounded to whole swings": 13 has 2 figures and is within a unit of 12.8, but it
+    # is the slip itself; a 2-figure answer nearer the right one than the slip is precision.
+    slips = {"whole swings: give the decimal number": 13.0, "the other case": 0.0633}
+    assert "check whole swings" in checked(capsys, "9.7", 13, 12.8, "", slips=slips)
+    assert "right to 2 significant figures" in checked(capsys, "9.7", 0.064, 0.06412, "",
+                                                       slips=slips)
 
 
 @pytest.mark.parametrize("answer", ["25.8", float("nan"), [25.8]])
@@ -128,7 +155,8 @@ def test_the_book_shows_each_exercise_with_its_answer_collapsed():
     page = build.page_notebook(json.loads(path.read_text(encoding="utf-8")))
     answers = [c.source for c in page.cells if "solution" in tags(c)]
     assert len(answers) == len(chapter_exercises(path))
-    assert all(a.startswith("````{admonition} The answer\n:class: dropdown") for a in answers)
+    assert all(a.startswith("```{admonition} A hint\n:class: dropdown hint\n\n") for a in answers)
+    assert all("````{admonition} The answer\n:class: dropdown answer" in a for a in answers)
     text = json.dumps([c.source for c in page.cells])
     assert "not answered yet" not in text and "if answers:" not in text
     assert any("my_best_glide_speed_450_kg = glide_figures(cirrus)[0]" in a for a in answers)
@@ -139,13 +167,18 @@ def test_the_book_shows_the_model_answer_the_check_printed_under_make_report(cap
     monkeypatch.setenv(course.ANSWERS_ENV, "1")
     course.check("9.4", None, 104.217, "km/h", why="Heavier is faster.")
     printed = capsys.readouterr().out
-    assert printed.endswith("The model's answer: 104.217 km/h. Heavier is faster.\n")
+    model = ("The model's answer: 104 km/h, to the 3 significant figures asked (within 1 km/h "
+             "is right). Heavier is faster.")
+    assert printed.endswith(f"{model}\n")
     solution = nbformat.v4.new_code_cell("if answers:\n    my_speed = 97.0 * 1.07")
-    check = nbformat.v4.new_code_cell('course.check("9.4", my_speed, v, "km/h")', outputs=[
-        nbformat.v4.new_output("stream", name="stdout", text=printed)])
+    check = nbformat.v4.new_code_cell(
+        'course.check("9.4", my_speed, v, "km/h",\n             hint="how does the speed "\n'
+        '                  "scale with m?")', outputs=[
+            nbformat.v4.new_output("stream", name="stdout", text=printed)])
     details = build.answer_cell(solution, check).source
-    assert "my_speed = 97.0 * 1.07" in details
-    assert "The model's answer: 104.217 km/h. Heavier is faster." in details
+    assert details.startswith("```{admonition} A hint\n:class: dropdown hint\n\nHow does the "
+                              "speed scale with m?\n```\n\n````{admonition} The answer")
+    assert "my_speed = 97.0 * 1.07" in details and model in details
     monkeypatch.delenv(course.ANSWERS_ENV)
     course.check("9.4", None, 104.217, "km/h")  # the stored notebooks: no answer printed
     assert "model's answer" not in capsys.readouterr().out
@@ -267,11 +300,12 @@ def test_the_first_use_finder_sees_past_headings_code_maths_links_and_role_targe
 def test_make_exercises_checks_each_answer_with_its_usual_slips():
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
         'glider = gh.Glider(m=m, g=g)\ncourse.check("9.1", my_angle, gh.equilibrium(glider)[1], '
-        '"rad", rel=0.01)', metadata={"tags": ["check"]})])
+        '"rad")', metadata={"tags": ["check"]})])
     copies = [c.source for c in exercises.with_slips(nb).cells[1:]]
     assert [c.split("\n")[0] for c in copies] == [
         "# slip: the sign", "# slip: a factor of 2", "# slip: a factor of 1/2",
-        "# slip: the unit: that is degrees, the answer is in radians"]
+        "# slip: the unit: that is degrees, the answer is in radians", exercises.ROUNDED]
+    assert "course.check(\"9.1\", (float(format(my_angle, '.2g'))), gh." in copies[4]
     assert f'course.check("9.1", ({180 / math.pi!r} * (my_angle)), gh.equilibrium(' in copies[3]
     assert all(c.count("glider = gh.Glider(m=m, g=g)") == 1 for c in copies)
 
@@ -294,8 +328,7 @@ def test_a_named_slip_is_told_and_a_right_answer_shows_the_model_and_why(capsys)
     assert "not yet -- check the unit: that is km/h, the answer is in m/s." in checked(
         capsys, "9.3", 183.0, 50.83, "m/s", slips=slips)
     assert checked(capsys, "9.3", 50.8, 50.83, "m/s", slips=slips, why="It is V_eq.") == (
-        "Exercise 9.3: right (50.8 m/s; the model's value is 50.83 m/s, within 1 %). "
-        "It is V_eq.\n")
+        "Exercise 9.3: right (50.8 m/s; the model's value is 50.830 m/s). It is V_eq.\n")
 
 
 def test_every_check_knows_four_slips_beyond_the_sign_and_the_factors_of_two(notebook):
@@ -339,12 +372,12 @@ def test_the_euler_loop_in_02_is_plain_and_reproduces_the_first_peak_of_section_
 
 
 def test_a_slip_rounded_as_a_student_rounds_is_still_named(capsys):
-    # 1.1's tolerance is 5e-5, but its answer in km/h rounded to 92.9 is still the unit slip,
-    # and the nearest slip wins where two windows meet.
+    # At 5 figures the tolerance is 0.001 m/s, but the answer in km/h rounded to 92.9 is still
+    # the unit slip, and the nearest slip wins where two windows meet.
     slips = {"the case": 50.834, "cos(theta)": 25.8038}
     assert "check the unit: that is km/h" in checked(capsys, "9.5", 92.9, 25.7991, "m/s",
-                                                     rel=5e-5, slips=slips)
-    assert "check the case." in checked(capsys, "9.5", 50.8, 25.7991, "m/s", rel=5e-5,
+                                                     digits=5, slips=slips)
+    assert "check the case." in checked(capsys, "9.5", 50.8, 25.7991, "m/s", digits=5,
                                         slips=slips)
-    assert "check cos(theta)." in checked(capsys, "9.5", 25.804, 25.7991, "m/s", rel=5e-5,
+    assert "check cos(theta)." in checked(capsys, "9.5", 25.804, 25.7991, "m/s", digits=5,
                                           slips=slips)

@@ -17,6 +17,7 @@ One build at a time: every command that writes the build folder holds its lock
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import fcntl
 import hashlib
@@ -150,19 +151,34 @@ def execute_stale(current: dict[str, str]) -> list[str]:
     return failed
 
 
+def check_hint(check_cell: nbformat.NotebookNode | None) -> str:
+    """The hint an exercise's check gives a wrong answer (its ``hint=``, a string literal)."""
+    if check_cell is None:
+        return ""
+    for node in ast.walk(ast.parse(check_cell.source)):
+        if isinstance(node, ast.Call) and ast.unparse(node.func) == "course.check":
+            hint = next((k.value for k in node.keywords if k.arg == "hint"), None)
+            return ast.literal_eval(hint) if isinstance(hint, ast.Constant) else ""
+    return ""
+
+
 def answer_cell(solution: nbformat.NotebookNode,
                 check_cell: nbformat.NotebookNode | None) -> nbformat.NotebookNode:
-    """The model answer of an exercise for a page: a collapsed dropdown holding its code,
-    without the ``if answers:`` that keeps it from running in the stored notebook, and the
-    model's answer that its check (run by make report) printed."""
+    """An exercise's hint and model answer for a page, each a collapsed dropdown: the hint its
+    check gives, then the answer's code, without the ``if answers:`` that keeps it from
+    running in the stored notebook, and the model's answer that its check (run by make
+    report) printed."""
     lines = solution.source.split("\n")
     start = lines.index("if answers:") + 1
     code = textwrap.dedent("\n".join(lines[start:]))
     printed = "".join(o.get("text", "") for o in (check_cell or {}).get("outputs", []))
     result = next((line for line in printed.splitlines()
                    if line.startswith(course.MODEL_ANSWER)), "")
+    hint = check_hint(check_cell)
+    hint = hint[:1].upper() + hint[1:]
     cell = nbformat.v4.new_markdown_cell(
-        "````{admonition} The answer\n:class: dropdown answer\n\n"
+        (f"```{{admonition}} A hint\n:class: dropdown hint\n\n{hint}\n```\n\n" if hint else "")
+        + "````{admonition} The answer\n:class: dropdown answer\n\n"
         f"```python\n{code}\n```\n\n" + (f"{result}\n" if result else "") + "````",
         metadata={"tags": ["solution"]})
     cell.id = solution.get("id", "answer")  # it takes the solution's place: builds stay identical

@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 
 import jupyter_server_mathjax
+from docutils import nodes
 
 project = "The glider-trajectory report, executable"
 author = "the glider-report project"
@@ -100,6 +101,29 @@ def keep_report_numbers(_app: object, env: object) -> list[str]:
     return []
 
 
+#: How a section of the forensic work begins: the book shows it collapsed under its heading.
+LOOKING_CLOSER = "Looking closer"
+togglebutton_hint = "Show this section"
+togglebutton_hint_hide = "Hide this section"
+
+
+def collapse_looking_closer(_app: object, doctree: nodes.document) -> None:
+    """Fold each "Looking closer: ..." section under its heading (sphinx-togglebutton's
+    ``toggle`` class, opened for print by make pdf); the heading stays in the contents."""
+    for section in list(doctree.findall(nodes.section)):
+        title = section.next_node(nodes.title)
+        if title is None or not title.astext().startswith(LOOKING_CLOSER):
+            continue
+        body = [child for child in section.children if child is not title
+                and not isinstance(child, nodes.target)]
+        folded = nodes.container(classes=["toggle", "looking-closer"])
+        for child in body:
+            section.remove(child)
+            folded += child
+        section += folded
+
+
 def setup(app: object) -> dict[str, bool]:
     app.connect("env-get-updated", keep_report_numbers, priority=900)
+    app.connect("doctree-read", collapse_looking_closer)
     return {"parallel_read_safe": True}

@@ -365,6 +365,18 @@ def _run_one(notebook: Path, folder: Path, parameters: dict[str, object],
     execute(notebook, folder / "notebooks" / notebook.name, parameters, folder, position)
 
 
+def chosen_chapters() -> list[Path]:
+    """The chapters a command works on: every one, or those ``NB`` names (``make notebooks
+    NB=03_simulation``, several separated by spaces)."""
+    chapters = sorted(NOTEBOOKS.glob("*.ipynb"))
+    wanted = os.environ.get("NB", "").split()
+    unknown = sorted(set(wanted) - {nb.stem for nb in chapters})
+    if unknown:
+        raise SystemExit(f"NB names no chapter: {', '.join(unknown)} (the chapters: "
+                         f"{', '.join(nb.stem for nb in chapters)})")
+    return [nb for nb in chapters if not wanted or nb.stem in wanted]
+
+
 def command_notebooks(_words: list[str]) -> int:
     """``make notebooks``: execute every notebook from a clean kernel into build/stored/ and
     move each over its stored copy only when all of them ran (a failure leaves them as
@@ -372,7 +384,7 @@ def command_notebooks(_words: list[str]) -> int:
     answer among them, is never thrown away: the run refuses, naming the notebook)."""
     folder = BUILD / "stored"
     shutil.rmtree(folder, ignore_errors=True)
-    notebooks = sorted(NOTEBOOKS.glob("*.ipynb"))
+    notebooks = chosen_chapters()
 
     def digests() -> dict[Path, str]:
         return {nb: file_digest(nb) for nb in notebooks}
