@@ -188,15 +188,24 @@ def _a_table(table: Any) -> bool:
 
 @accepts(rates=instance(Callable, "a function of V, theta (x, y if it uses them) and the "
                         "table's symbols by name, returning the four rates"),
-         table=instance(tuple, "a non-empty tuple of gh.Parameter", test=_a_table))
+         table=instance(tuple, "a non-empty tuple of gh.Parameter", test=_a_table),
+         near=optional(instance(tuple, "(V [m/s], theta [rad]) near the steady glide wanted",
+                                test=lambda n: len(n) == 2 and all(
+                                    isinstance(v, numbers.Real) and math.isfinite(v) for v in n)
+                                and n[0] > 0)))
 def derive_model(rates: Callable[..., tuple] = report_rates,
-                 table: tuple[Parameter, ...] = PARAMETERS) -> SymbolicModel:
+                 table: tuple[Parameter, ...] = PARAMETERS,
+                 near: tuple[float, float] | None = None) -> SymbolicModel:
     """The model of ``rates`` with its steady glide and Jacobian, derived by sympy.
 
     ``rates(V, theta, ..., <the table's symbols by name>)`` returns the four rates (dV/dt,
     dtheta/dt, dx/dt, dy/dt); it is handed ``x`` and ``y`` as well when it names them (air
     that thins with height: ``def rates(V, theta, y, m, g, C_D, C_L, H): ...``).  The steady
-    glide is the root that glides forward at the table's defaults and y = 0.
+    glide is a root that glides forward at the table's defaults and y = 0 and where the rates
+    vanish (checked in numbers): the only one; where there are several (induced drag, D =
+    C_D V**2 + K/V**2, has a slow steep dive and the glide), the only stable one (every
+    eigenvalue of its Jacobian with a negative real part), or the one nearest ``near`` =
+    (V [m/s], theta [rad]); several and not one stable, or none: a ValueError naming them.
     """
     V = sp.Symbol("V", positive=True)
     theta, x, y = sp.symbols("theta x y", real=True)
@@ -211,29 +220,72 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
     if rhs.shape != (4, 1):
         raise ValueError(f"rates must return the four rates (V, theta, x, y); got {rhs.shape[0]}")
     at_defaults = {parameters[p.symbol]: p.default for p in table} | {x: 0, y: 0}
-    V_eq, theta_eq = _steady_glide(rhs, V, theta, at_defaults)
+    V_eq, theta_eq = _steady_glide(rhs, V, theta, at_defaults, near)
     jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
     jacobian_eq = sp.ImmutableMatrix(sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq})))
     return SymbolicModel(table, (V, theta, x, y), tuple(parameters.values()), rhs, theta_eq,
                          V_eq, jacobian, jacobian_eq)
 
 
-def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol,
-                  at_defaults: dict) -> tuple[sp.Expr, sp.Expr]:
+def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol, at_defaults: dict,
+                  near: tuple[float, float] | None = None) -> tuple[sp.Expr, sp.Expr]:
     """Where dV/dt = dtheta/dt = 0, by elimination rather than a recipe for these equations:
     with w = V**2, s = sin(theta), c = cos(theta) and s**2 + c**2 = 1 the rates' numerators
-    are polynomials; of their roots, the one that glides forward (w > 0, c > 0) at the
-    defaults (``at_defaults``, height 0) is the steady glide."""
+    are polynomials.  Of their roots, those that glide forward (w > 0, c > 0) at the defaults
+    (``at_defaults``, height 0) and where the rates vanish there (checked in numbers) are the
+    steady glides; one is taken: the only one, or the one nearest ``near`` = (V [m/s], theta
+    [rad]), or else the only stable one (every eigenvalue of its Jacobian with a negative real
+    part).  None, or several and not one stable: a ValueError naming them."""
     w = sp.Symbol("w", positive=True)
     s, c = sp.symbols("s c", real=True)
     polynomials = [sp.expand(sp.numer(sp.together(rate)).subs(
         {sp.sin(theta): s, sp.cos(theta): c}).subs(V, sp.sqrt(w))) for rate in rhs[:2]]
-    roots = sp.solve([*polynomials, s**2 + c**2 - 1], [w, s, c], dict=True)
+    try:
+        roots = sp.solve([*polynomials, s**2 + c**2 - 1], [w, s, c], dict=True)
+    except NotImplementedError:
+        roots = []
+    rates = sp.lambdify((V, theta), [rate.subs(at_defaults) for rate in rhs[:2]], "mpmath")
+    jacobian = sp.lambdify((V, theta), rhs[:2, 0].jacobian([V, theta]).subs(at_defaults),
+                           "mpmath")
+    glides = []  # (V, theta, eigenvalues, root) at the defaults
     for root in roots:
-        w_value, c_value = (complex(root[u].subs(at_defaults)) for u in (w, c))
-        if abs(w_value.imag) < 1e-12 < w_value.real and c_value.real > 0:
-            return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
-    raise ValueError(f"rates must have a steady glide (V > 0, forward); sympy found {roots}")
+        w_value, s_value, c_value = (complex(root[u].subs(at_defaults)) for u in (w, s, c))
+        if not (abs(w_value.imag) < 1e-12 < w_value.real and c_value.real > 0):
+            continue
+        V_value, theta_value = math.sqrt(w_value.real), math.atan2(s_value.real, c_value.real)
+        # A root of the numerators that is no zero of the rates (a pole cancelled) is no glide.
+        residual = max(abs(complex(r)) for r in rates(V_value, theta_value))
+        if residual > 1e-9 * (1 + max(abs(complex(v)) for v in at_defaults.values())):
+            continue
+        if any(abs(V_value - g[0]) <= 1e-9 * V_value and abs(theta_value - g[1]) <= 1e-9
+               for g in glides):
+            continue  # the same glide written another way
+        matrix = np.array(jacobian(V_value, theta_value).tolist(), dtype=complex)
+        glides.append((V_value, theta_value, np.linalg.eigvals(matrix), root))
+
+    def named(glide: tuple) -> str:
+        eigen = ", ".join(f"{z.real:.3g}{z.imag:+.3g}i" for z in glide[2])
+        kind = "stable" if all(z.real < 0 for z in glide[2]) else "unstable"
+        return f"V = {glide[0]:.6g} m/s, theta = {glide[1]:.6g} rad ({kind}: eigenvalues {eigen})"
+
+    if not glides:
+        raise ValueError(f"rates must have a steady glide (V > 0, forward, the rates zero) at the "
+                         f"table's defaults; sympy's elimination found {len(roots)} root(s), none "
+                         "of them one")
+    if near is not None:
+        chosen = min(glides, key=lambda g: math.hypot((g[0] - near[0]) / max(near[0], 1e-300),
+                                                       g[1] - near[1]))
+    elif len(glides) == 1:
+        chosen = glides[0]
+    else:
+        stable = [g for g in glides if all(z.real < 0 for z in g[2])]
+        if len(stable) != 1:
+            raise ValueError(f"rates have {len(glides)} steady glides at the table's defaults, "
+                             f"{len(stable)} of them stable: " + "; ".join(map(named, glides))
+                             + ". Choose one with derive_model(..., near=(V, theta))")
+        chosen = stable[0]
+    root = chosen[3]
+    return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
 
 
 #: The report's model and its sympy derivations (built once at import).

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.optimize
 import sympy as sp
 from conftest import TABLE_4_1
 
@@ -257,3 +258,42 @@ def test_what_a_student_calls_is_what_they_read():
         assert field in gh.Glider.__doc__
     helper = inspect.getsource(gh)
     assert "ROUNDOFF" not in helper and "2**-48" not in helper
+
+
+def induced_drag_rates(V, theta, m, g, C_D, C_L, K):
+    """Drag with an induced part, D = C_D V**2 + K / V**2: two forward steady glides."""
+    return ((-(C_D * V**2 + K / V**2) - m * g * sp.sin(theta)) / m,
+            (C_L * V**2 - m * g * sp.cos(theta)) / (m * V), V * sp.cos(theta), V * sp.sin(theta))
+
+
+INDUCED_TABLE = (*gh.PARAMETERS, gh.Parameter("K", "K", "kg m**3/s**2", 0.0, 1e12, 1e5,
+                                              "induced drag: C_D V**2 + K / V**2"))
+
+
+@pytest.fixture(scope="module")
+def induced_drag_glider():
+    return gh.glider_class(gh.derive_model(induced_drag_rates, INDUCED_TABLE), "Induced")()
+
+
+def test_of_two_steady_glides_the_stable_one_is_taken(induced_drag_glider):
+    # The slow steep dive (5.11 m/s at -1.561 rad, a saddle) is sympy's first root; the glide
+    # is the stable one, which a root finder confirms from a start near it.
+    V_eq, theta_eq = gh.equilibrium(induced_drag_glider)
+    lam = gh.eigenvalues(induced_drag_glider)
+    assert (lam.real < 0).all() and lam[0].imag > 0.2  # a phugoid
+    found = scipy.optimize.fsolve(lambda u: gh.rhs(induced_drag_glider, u[0], u[1])[:2],
+                                  [40.0, -0.1], xtol=1e-13)
+    assert (V_eq, theta_eq) == pytest.approx(tuple(found), rel=1e-9)
+    assert V_eq == pytest.approx(50.826, abs=1e-3) and theta_eq == pytest.approx(-0.03713,
+                                                                                  abs=1e-5)
+
+
+def test_near_chooses_a_steady_glide_and_no_stable_one_is_refused_naming_them():
+    def reversed_rates(V, theta, m, g, C_D, C_L, K):  # time reversed: the phugoid grows
+        return tuple(-rate for rate in induced_drag_rates(V, theta, m, g, C_D, C_L, K))
+
+    with pytest.raises(ValueError, match=r"2 steady glides at the table's defaults, 0 of them "
+                       r"stable: V = 5\.11333 m/s, theta = -1\.56068 rad \(unstable.*near="):
+        gh.derive_model(reversed_rates, INDUCED_TABLE)
+    dive = gh.glider_class(gh.derive_model(reversed_rates, INDUCED_TABLE, near=(5.0, -1.5)), "D")()
+    assert gh.equilibrium(dive) == pytest.approx((5.11333, -1.56068), rel=1e-5)
