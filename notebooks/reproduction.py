@@ -32,8 +32,8 @@ from glider_helpers import _NUMBER, _kind, _real
 
 __all__ = [
     "BUILD", "COLUMNS", "HOW_TO_READ", "KINDS", "LEDGER_MIME", "PRECISION_RULE", "REPORT_GLIDER",
-    "SOURCES", "TABLE_KEY", "VERDICTS", "Claim", "Equation", "Ledger", "Table", "agreement",
-    "describe_figure", "printed", "save_figure", "use_style",
+    "SOURCES", "TABLE_KEY", "TABLE_KEY_LAB", "VERDICTS", "Claim", "Equation", "Ledger", "Table",
+    "agreement", "describe_figure", "printed", "save_figure", "use_style",
 ]
 
 #: The environment variable that names where notebooks write (make sets it).
@@ -103,7 +103,13 @@ HOW_TO_READ = (
     "value so loose (\"about 100\") that its rule admits 10 % or more either way, so that "
     "agreeing says little.\n\n"
     f"**When a value agrees.** {PRECISION_RULE}")
-#: The one line above every chapter's table: where the key and the sorted findings are.
+#: Above every chapter's table in JupyterLab, where the book's pages are not served: the key
+#: itself, folded (JupyterLab renders <details>; the markdown inside needs the blank lines).
+TABLE_KEY_LAB = (
+    "<details><summary>The key to this table (what <i>ours</i> is, the verdict words, when a "
+    f"value agrees)</summary>\n\n{HOW_TO_READ}\n\n</details>")
+#: The same line in the book (make report puts it in place of the folded key): where the key
+#: and the sorted findings are.
 TABLE_KEY = (
     "> The key to this table (what *ours* is, the verdict words, when a value agrees) is on "
     "the book's [ledger page](ledger.md#ledger-key); every finding, sorted by what it is, in "
@@ -375,7 +381,7 @@ class Ledger:
 
     def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
         return {"text/plain": repr(self),
-                "text/markdown": f"{TABLE_KEY}\n\n{table_markdown(self.rows)}",
+                "text/markdown": f"{TABLE_KEY_LAB}\n\n{table_markdown(self.rows)}",
                 LEDGER_MIME: self.table()}
 
 

@@ -462,6 +462,11 @@ def test_a_page_notebook_hides_code_but_the_parameters_and_collapses_each_answer
         if cell.cell_type == "code":
             assert ("remove-input" in cell_tags) != bool(cell_tags & build.SHOWN_CODE)
         assert rp.LEDGER_MIME not in json.dumps(cell.get("outputs", []))
+    # The folded key JupyterLab shows becomes the link to the book's key page.
+    tables = [o["data"]["text/markdown"] for c in page.cells for o in c.get("outputs", [])
+              if "| claim | unit | report |" in o.get("data", {}).get("text/markdown", "")]
+    assert tables and all(t.startswith(f"{rp.TABLE_KEY}\n\n") for t in tables)
+    assert rp.TABLE_KEY_LAB in json.dumps(merged)
     answers = [c for c in page.cells if "solution" in c.metadata.get("tags", [])]
     assert answers and all(":class: dropdown" in c.source and "if answers:" not in c.source
                            for c in answers)

@@ -381,3 +381,20 @@ def test_a_slip_rounded_as_a_student_rounds_is_still_named(capsys):
                                         slips=slips)
     assert "check cos(theta)." in checked(capsys, "9.5", 25.804, 25.7991, "m/s", digits=5,
                                           slips=slips)
+
+
+def test_the_course_rule_is_stated_in_the_readme_and_at_each_chapters_first_exercise():
+    def words(text):
+        return " ".join(text.split()).lower()
+
+    assert words(course.PRECISION_RULE) in words((ROOT / "README.md").read_text(encoding="utf-8"))
+    for path in NOTEBOOKS:
+        questions = [question.source for _, question, *_ in chapter_exercises(path)]
+        assert f"{course.DIGITS} significant figures" in words(questions[0]), path.stem
+
+
+def test_each_question_says_the_precision_its_check_asks_for(notebook):
+    for number, question, _, _, check in chapter_exercises(notebook):
+        digits = exercises.digits_of(check.source)
+        named = f"{digits} significant figure{'s' if digits > 1 else ''}"
+        assert named in " ".join(question.source.split()), (number, named)

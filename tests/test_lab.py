@@ -4,6 +4,7 @@ in with the answers kept, and a make notebooks that never throws away an edit.""
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -92,3 +93,17 @@ def test_make_notebooks_refuses_when_a_notebook_was_saved_while_it_ran(tmp_path,
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=[nb.stem for nb in NOTEBOOKS])
 def test_every_chapter_has_answer_cells_for_the_update_to_keep(notebook):
     assert answer_cells(notebook)
+
+
+@pytest.mark.parametrize("chapter", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_every_link_in_a_chapter_works_inside_jupyterlab(chapter):
+    # JupyterLab serves the copies, which sit beside one another as the chapters do: a link in
+    # the prose or in a stored output must name a chapter (the book's own pages are not there).
+    nb = json.loads(chapter.read_text(encoding="utf-8"))
+    texts = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown"]
+    texts += ["".join(o.get("data", {}).get("text/markdown", "")) for c in nb["cells"]
+              for o in c.get("outputs", [])]
+    targets = {m.group(1).split("#")[0] for text in texts
+               for m in re.finditer(r"\]\(([^)\s]+)\)", text)}
+    local = {t for t in targets if t and not re.match(r"[a-z]+:", t)}
+    assert local and all((chapter.parent / t).is_file() for t in local), sorted(local)

@@ -109,10 +109,12 @@ def test_text_and_markdown_show_the_rule_and_every_row():
     text, markdown = bundle["text/plain"], bundle["text/markdown"]
     assert "2 claims (report's method: 1 reproduced, 1 differs — unexplained; model: 2 n/a)" in text
     assert rp.PRECISION_RULE in text
-    assert markdown.startswith(rp.TABLE_KEY)  # one line linking the key on the index
-    assert "ledger.md#ledger-key" in markdown and rp.HOW_TO_READ not in markdown
+    # In JupyterLab, which serves no book pages, the key itself, folded; the book's page links
+    # its key page instead (test_book).
+    assert markdown.startswith(f"{rp.TABLE_KEY_LAB}\n\n| ")
+    assert markdown.startswith("<details><summary>") and rp.HOW_TO_READ in markdown
     assert "differs — unexplained (+2 m)" in text
-    assert markdown.count("\n") == rp.TABLE_KEY.count("\n") + 5
+    assert markdown.count("\n") == rp.TABLE_KEY_LAB.count("\n") + 5
     assert "second \\| piped" in markdown
     assert "**differs — unexplained (+2 m)**" in markdown
 

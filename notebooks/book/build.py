@@ -203,7 +203,11 @@ def page_notebook(merged: dict) -> nbformat.NotebookNode:
         if cell.cell_type == "code" and not tags & SHOWN_CODE:
             cell.metadata["tags"] = sorted(tags | {"remove-input"})
         for output in cell.get("outputs", []):  # the ledger's rows are for the ledger page
-            output.get("data", {}).pop(rp.LEDGER_MIME, None)
+            data = output.get("data", {})
+            data.pop(rp.LEDGER_MIME, None)
+            if rp.TABLE_KEY_LAB in data.get("text/markdown", ""):  # the book has a key page
+                data["text/markdown"] = data["text/markdown"].replace(rp.TABLE_KEY_LAB,
+                                                                      rp.TABLE_KEY)
         figures = [o["data"] for o in cell.get("outputs", []) if "image/png" in o.get("data", {})]
         if figures:  # a figure's alt text: what it shows, its titles (rp.describe_figure)
             image = cell.metadata.setdefault("mystnb", {}).setdefault("image", {})
