@@ -181,6 +181,18 @@ class SymbolicModel:
         ]
 
 
+#: Attributes every glider class has besides its fields: no parameter may be named so.
+RESERVED_FIELDS = frozenset({"model", "arguments", "substitutions", "lift_to_drag"})
+
+
+def _assumptions(parameter: Parameter) -> dict[str, bool]:
+    """What sympy may assume of ``parameter``: positive where its range is above 0,
+    nonnegative where it starts at 0, real otherwise."""
+    if parameter.low > 0:
+        return {"positive": True}
+    return {"nonnegative": True} if parameter.low == 0 else {"real": True}
+
+
 def _a_table(table: Any) -> bool:
     return isinstance(table, tuple) and bool(table) and all(isinstance(p, Parameter)
                                                             for p in table)
@@ -200,7 +212,11 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
 
     ``rates(V, theta, ..., <the table's symbols by name>)`` returns the four rates (dV/dt,
     dtheta/dt, dx/dt, dy/dt); it is handed ``x`` and ``y`` as well when it names them (air
-    that thins with height: ``def rates(V, theta, y, m, g, C_D, C_L, H): ...``).  The steady
+    that thins with height: ``def rates(V, theta, y, m, g, C_D, C_L, H): ...``), but rates
+    that use ``x`` are refused: what is derived is a function of the height alone.  Write
+    the rates with sympy's functions (``sp.exp``, ``sp.sin``); sympy assumes of each
+    parameter what its range declares (positive above 0, nonnegative from 0, else real);
+    a field may not be named as a glider's own attribute (:data:`RESERVED_FIELDS`).  The steady
     glide is a root that glides forward at the table's defaults and y = 0 and where the rates
     vanish (checked in numbers): the only one; where there are several (induced drag, D =
     C_D V**2 + K/V**2, has a slow steep dive and the glide), the only stable one (every
@@ -209,16 +225,32 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
     """
     V = sp.Symbol("V", positive=True)
     theta, x, y = sp.symbols("theta x y", real=True)
-    parameters = {p.symbol: sp.Symbol(p.symbol, positive=True) for p in table}
+    reserved = sorted({p.field for p in table} & RESERVED_FIELDS)
+    if reserved:
+        raise ValueError(f"table: the field name(s) {', '.join(reserved)} are the Glider "
+                         f"class's own (reserved: {', '.join(sorted(RESERVED_FIELDS))}); "
+                         "name the parameter another way")
+    # What sympy may assume of a parameter is what its declared range says.
+    parameters = {p.symbol: sp.Symbol(p.symbol, **_assumptions(p)) for p in table}
     asked = inspect.signature(rates).parameters
     position = {name: symbol for name, symbol in (("x", x), ("y", y)) if name in asked}
     try:
-        rhs = sp.ImmutableMatrix(rates(V, theta, **position, **parameters))
+        inspect.signature(rates).bind(V, theta, **position, **parameters)
     except TypeError as error:
         raise ValueError(f"rates must take V, theta (x, y if it uses them) and the table's "
                          f"symbols {sorted(parameters)} by name: {error}") from None
+    try:
+        rhs = sp.ImmutableMatrix(rates(V, theta, **position, **parameters))
+    except (TypeError, AttributeError) as error:  # np.exp(symbol), math.sin(symbol), ...
+        raise ValueError(f"rates must be written with sympy, which derives the steady glide "
+                         f"and the Jacobian from them: sp.exp, sp.sin, sp.sqrt, not numpy's or "
+                         f"math's functions, which take numbers only ({error})") from None
     if rhs.shape != (4, 1):
         raise ValueError(f"rates must return the four rates (V, theta, x, y); got {rhs.shape[0]}")
+    if x in rhs.free_symbols:
+        raise ValueError("rates must not depend on x: the steady glide, the Jacobian and the "
+                         "eigenvalues are functions of the height y alone (air, wind or terrain "
+                         "that changes along the track is not a model of this kind)")
     at_defaults = {parameters[p.symbol]: p.default for p in table} | {x: 0, y: 0}
     V_eq, theta_eq = _steady_glide(rhs, V, theta, at_defaults, near)
     jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))

@@ -297,3 +297,44 @@ def test_near_chooses_a_steady_glide_and_no_stable_one_is_refused_naming_them():
         gh.derive_model(reversed_rates, INDUCED_TABLE)
     dive = gh.glider_class(gh.derive_model(reversed_rates, INDUCED_TABLE, near=(5.0, -1.5)), "D")()
     assert gh.equilibrium(dive) == pytest.approx((5.11333, -1.56068), rel=1e-5)
+
+
+def test_derive_model_names_the_cause_of_what_it_refuses():
+    def with_numpy(V, theta, m, g, C_D, C_L):
+        return (np.exp(-V) - g * sp.sin(theta), C_L * V - g * sp.cos(theta) / V, V, V)
+
+    with pytest.raises(ValueError, match=r"written with sympy.*sp\.exp, sp\.sin"):
+        gh.derive_model(with_numpy)
+
+    def with_math(V, theta, m, g, C_D, C_L):
+        return (-C_D * V**2 / m - g * math.sin(theta), 0 * V, V, V)
+
+    with pytest.raises(ValueError, match=r"written with sympy"):
+        gh.derive_model(with_math)
+
+    def missing_a_symbol(V, theta, m, g, C_D):
+        return (0 * V, 0 * V, V, V)
+
+    with pytest.raises(ValueError, match=r"by name: .*C_L"):
+        gh.derive_model(missing_a_symbol)
+
+    named_model = (*gh.PARAMETERS, gh.Parameter("M", "model", "", 0.0, 1.0, 0.5))
+    with pytest.raises(ValueError, match=r"field name\(s\) model are the Glider class's own"):
+        gh.derive_model(lambda V, theta, m, g, C_D, C_L, M: gh.report_rates(V, theta, m, g, C_D,
+                                                                            C_L), named_model)
+
+    def along_the_track(V, theta, x, m, g, C_D, C_L):
+        return gh.report_rates(V, theta, m, g, C_D * (1 + x / 1e4), C_L)
+
+    with pytest.raises(ValueError, match=r"must not depend on x"):
+        gh.derive_model(along_the_track)
+
+
+def test_sympy_assumes_of_a_parameter_what_its_range_declares():
+    by_name = {s.name: s for s in gh.MODEL.parameters}
+    assert by_name["m"].is_positive and by_name["C_L"].is_positive
+    assert by_name["C_D"].is_nonnegative and by_name["C_D"].is_positive is None  # [0, 1e12]
+    table = (*gh.PARAMETERS, gh.Parameter("w", "w", "m/s", -50.0, 50.0, 0.0, "a wind"))
+    model = gh.derive_model(lambda V, theta, m, g, C_D, C_L, w: gh.report_rates(
+        V, theta, m, g, C_D, C_L), table)
+    assert next(s for s in model.parameters if s.name == "w").is_positive is None
