@@ -23,6 +23,7 @@ status and a message, never NaN, inf or a warning.
 from __future__ import annotations
 
 import array
+import contextlib
 import dataclasses
 import functools
 import inspect
@@ -32,6 +33,7 @@ import os
 import re
 from collections.abc import Callable
 from functools import cache
+from pathlib import Path
 from typing import Any, ClassVar, NamedTuple
 
 import matplotlib.pyplot as plt
@@ -164,6 +166,8 @@ class SymbolicModel:
     jacobian_eq: sp.ImmutableMatrix
 
     def __getattr__(self, name: str) -> sp.Symbol:
+        if name.startswith("_") or "state" not in vars(self):  # pickle's probes, unpickling
+            raise AttributeError(name)
         for symbol in (*self.state, *self.parameters):
             if symbol.name == name:
                 return symbol
@@ -223,6 +227,17 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
     eigenvalue of its Jacobian with a negative real part), or the one nearest ``near`` =
     (V [m/s], theta [rad]); several and not one stable, or none: a ValueError naming them.
     """
+    key = _derivation_key(rates, table, near)
+    model = _cached_model(key)
+    if model is None:
+        model = _derive(rates, table, near)
+        _keep_model(key, model)
+    return model
+
+
+def _derive(rates: Callable[..., tuple], table: tuple[Parameter, ...],
+            near: tuple[float, float] | None) -> SymbolicModel:
+    """:func:`derive_model`'s derivation itself (sympy's solve and simplify: seconds)."""
     V = sp.Symbol("V", positive=True)
     theta, x, y = sp.symbols("theta x y", real=True)
     reserved = sorted({p.field for p in table} & RESERVED_FIELDS)
@@ -257,6 +272,70 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
     jacobian_eq = sp.ImmutableMatrix(sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq})))
     return SymbolicModel(table, (V, theta, x, y), tuple(parameters.values()), rhs, theta_eq,
                          V_eq, jacobian, jacobian_eq)
+
+
+#: Where derived models are kept (a pickle each, named by its key): the cache folder make
+#: sets (build/.cache), else the project's build/.cache.
+MODEL_CACHE_FOLDER = "glider-models"
+
+
+def _model_cache() -> Path:
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path(__file__).resolve().parent / "build"
+                / ".cache") / MODEL_CACHE_FOLDER
+
+
+def _described(value: Any, depth: int = 0) -> str:
+    """What a name the rates use stands for, as far as it can change the derivation: a
+    function by its source (and what it uses in turn), a module by its name, a value by repr."""
+    if inspect.ismodule(value):
+        return f"module {value.__name__}"
+    if inspect.isfunction(value) and depth < 3:
+        code = value.__code__
+        used = {name: _described(value.__globals__[name], depth + 1)
+                for name in code.co_names if name in value.__globals__}
+        cells = [_described(c.cell_contents, depth + 1) for c in value.__closure__ or ()]
+        return repr((code.co_code, code.co_consts, code.co_names, used, cells))
+    return repr(value)
+
+
+def _derivation_key(rates: Callable[..., tuple], table: tuple[Parameter, ...],
+                    near: tuple[float, float] | None) -> str:
+    """The derivation's key: the rates (their code, and what each name they use stands for),
+    the table, ``near``, this module's own source and sympy's version."""
+    import hashlib  # only here: the key is made once per derivation
+
+    digest = hashlib.sha256()
+    for part in (_described(rates), repr(table), repr(near), sp.__version__,
+                 Path(__file__).read_bytes()):
+        digest.update(part if isinstance(part, bytes) else part.encode())
+    return digest.hexdigest()
+
+
+def _cached_model(key: str) -> SymbolicModel | None:
+    """The model kept under ``key``, or None: none kept, or unreadable, or another key's."""
+    import pickle
+
+    try:
+        kept_key, model = pickle.loads((_model_cache() / f"{key}.pickle").read_bytes())
+    except Exception:  # noqa: BLE001 -- any unreadable entry is derived again
+        return None
+    return model if kept_key == key and isinstance(model, SymbolicModel) else None
+
+
+def _keep_model(key: str, model: SymbolicModel) -> None:
+    """Keep ``model`` under ``key`` (written whole, then renamed: readers never see a part);
+    a folder that cannot be written keeps nothing."""
+    import pickle
+
+    folder = _model_cache()
+    partial = folder / f".{key}.{os.getpid()}.partial"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        partial.write_bytes(pickle.dumps((key, model), protocol=pickle.HIGHEST_PROTOCOL))
+        partial.replace(folder / f"{key}.pickle")
+    except OSError:
+        with contextlib.suppress(OSError):  # no folder to hold it, or none left behind
+            partial.unlink(missing_ok=True)
 
 
 def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol, at_defaults: dict,

@@ -41,8 +41,12 @@ BATCH_T_END = 200.0  # s
 BATCH_SAMPLE_EVERY = 64  # store one sample a second: 10 000 flights stay far below 2 GiB
 TARGETS = {"rk4 ratio": 25.0, "euler ratio": 4.0, "batch ratio": 100.0, "reference s": 2.0}
 #: Part 2: make report and make test as multiples of the floor, an explorer's redraw [s], and
-#: the helper's import [s] beyond importing numpy, sympy, scipy and matplotlib.
-FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "explorer s": 0.3, "import s": 1.0}
+#: the helper's import [s] beyond importing what it imports at its top (numpy, sympy,
+#: matplotlib.pyplot; scipy's parts are imported where they are used): the derived model
+#: comes from its cache (glider_helpers.derive_model), not from sympy's solve.
+FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "explorer s": 0.3, "import s": 0.3}
+#: What the helper imports at its top: the floor its own import is measured against.
+HELPER_DEPENDENCIES = "import numpy, sympy, matplotlib.pyplot"
 EXPLORE_CALL = re.compile(r"course\.explore\((\w+)")
 #: make report that executes nothing, and one after an edit of one chapter's prose, as
 #: multiples of a full make report in the same run; make test as a multiple of that full one.
@@ -371,8 +375,8 @@ def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
             seconds, found = run_notebook(notebook, folder, timing_cell(names))
             rows.append({"what": f"notebook {notebook.stem}", "seconds": seconds})
             explorer_times.update({f"{notebook.stem}: {k}": v for k, v in found.items()})
-    base = statistics.median(wall([sys.executable, "-c", "import numpy, sympy, scipy, matplotlib"])
-                             for _ in range(5))
+    wall([sys.executable, "-c", "import glider_helpers"], cwd=ROOT)  # its derived model kept
+    base = statistics.median(wall([sys.executable, "-c", HELPER_DEPENDENCIES]) for _ in range(5))
     helper = statistics.median(wall([sys.executable, "-c", "import glider_helpers"], cwd=ROOT)
                                for _ in range(5))
     rebuild_rows, rebuild_checks = rebuilds()
@@ -380,7 +384,7 @@ def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
     test = wall(["make", "test"], cwd=ROOT)
     rows += [*rebuild_rows, {"what": "make test", "seconds": test}]
     rows += [{"what": f"explorer {k}", "seconds": v} for k, v in explorer_times.items()]
-    rows += [{"what": "import glider_helpers beyond numpy, sympy, scipy, matplotlib",
+    rows += [{"what": "import glider_helpers beyond numpy, sympy, matplotlib.pyplot",
               "seconds": helper - base}]
     print(f"\nFeedback on {platform.machine()}: floor = {floor:.2f} s (papermill on a notebook "
           "whose only cell imports the helper)")

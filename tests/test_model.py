@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -338,3 +339,37 @@ def test_sympy_assumes_of_a_parameter_what_its_range_declares():
     model = gh.derive_model(lambda V, theta, m, g, C_D, C_L, w: gh.report_rates(
         V, theta, m, g, C_D, C_L), table)
     assert next(s for s in model.parameters if s.name == "w").is_positive is None
+
+
+SCALE = 1.0  # a global the rates below use: changing it must change the derivation's key
+
+
+def scaled_rates(V, theta, m, g, C_D, C_L):
+    return gh.report_rates(V, theta, m, g, SCALE * C_D, C_L)
+
+
+def test_a_derivation_is_kept_and_used_again_until_what_it_came_from_changes(tmp_path,
+                                                                              monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    derived = []
+    original = gh._derive
+    monkeypatch.setattr(gh, "_derive", lambda *a: derived.append(a) or original(*a))
+    first = gh.derive_model(scaled_rates)
+    assert gh.derive_model(scaled_rates) == first and len(derived) == 1  # kept: not derived
+    monkeypatch.setattr(sys.modules[__name__], "SCALE", 2.0)
+    doubled = gh.derive_model(scaled_rates)  # the same source, another value it uses
+    assert len(derived) == 2 and doubled.theta_eq != first.theta_eq
+    entry = gh._model_cache() / f"{gh._derivation_key(scaled_rates, gh.PARAMETERS, None)}.pickle"
+    entry.write_bytes(b"not a pickle")  # unreadable: derived again and kept again
+    assert gh.derive_model(scaled_rates) == doubled and len(derived) == 3
+    assert gh.derive_model(scaled_rates) == doubled and len(derived) == 3
+    monkeypatch.setattr(sys.modules[__name__], "SCALE", 1.0)
+    assert gh.derive_model(scaled_rates) == first and len(derived) == 3  # the first one kept
+    assert len(list(entry.parent.glob("*.pickle"))) == 2
+
+
+def test_a_cache_that_cannot_be_written_still_derives(tmp_path, monkeypatch):
+    blocked = tmp_path / "a file"
+    blocked.write_text("")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocked))  # a file, not a folder
+    assert gh.derive_model().V_eq == gh.MODEL.V_eq
