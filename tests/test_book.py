@@ -24,6 +24,7 @@ import nbformat
 import pytest
 from book import build, cache, check, pages
 from bs4 import BeautifulSoup
+from docutils import nodes
 
 import reproduction as rp
 
@@ -513,3 +514,23 @@ def test_a_build_killed_between_the_swaps_renames_gets_its_report_back(stubbed):
     build.discard_leftovers()
     assert (stubbed / "report" / "index.html").read_bytes() == index
     assert not list((stubbed / "cache").glob(".*partial*"))
+
+
+def test_a_looking_closer_section_is_folded_under_its_heading_and_no_other():
+    from book import conf
+    from docutils.core import publish_doctree
+
+    doctree = publish_doctree(
+        "Chapter\n=======\n\nTaught.\n\n.. _claim-m2:\n\nLooking closer: MathCAD's digits\n"
+        "--------------------------------\n\nForensic.\n\nMore forensic.\n\n"
+        "The next step\n-------------\n\nTaught again.\n",
+        settings_overrides={"report_level": 5})
+    conf.collapse_looking_closer(None, doctree)
+    closer, after = [s for s in doctree.findall(nodes.section)
+                     if s.next_node(nodes.title).astext() != "Chapter"]
+    assert [type(c).__name__ for c in closer.children] == ["title", "container"]
+    folded = closer.children[1]
+    assert folded["classes"] == ["toggle", "looking-closer"]
+    assert folded.astext() == "Forensic.\n\nMore forensic."
+    assert "claim-m2" in closer["ids"]  # the label still lands on the section
+    assert not list(after.findall(nodes.container)) and "Taught again." in after.astext()
