@@ -244,6 +244,20 @@ def test_parameters_and_run_names():
             == "03_simulation__CD=0.155_CL=5.746")
     with pytest.raises(SystemExit, match="-p NAME VALUE"):
         nbrun.parse_parameters(["-p", "CD"])
+    long = nbrun.run_name("01_data", {"CD": "1" * 300})  # a file name holds 255 bytes
+    assert len(long) == len("01_data__") + nbrun.RUN_NAME_LENGTH
+    assert long.startswith("01_data__CD=1")
+    assert long != nbrun.run_name("01_data", {"CD": "1" * 299})
+
+
+def test_a_stopped_run_says_why_with_the_helpers_own_message():
+    from papermill.exceptions import PapermillExecutionError
+
+    error = PapermillExecutionError(7, 5, "glider = gh.Glider(CD=CD)\nmore", "ValueError",
+                                    "CD must be in [0, 1e+12] kg/m; got -0.1", [])
+    assert nbrun.why_it_stopped(error) == ("cell 7 (`glider = gh.Glider(CD=CD)`) raised "
+                                           "ValueError: CD must be in [0, 1e+12] kg/m; got -0.1")
+    assert nbrun.why_it_stopped(OSError("disk full")) == "OSError: disk full"
 
 
 def test_unknown_parameters_are_refused():

@@ -12,6 +12,7 @@ CoalesceStreams preprocessors remove both, so re-executing an unchanged notebook
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import math
 import multiprocessing
@@ -103,12 +104,32 @@ def check_parameters(notebook: Path, parameters: dict[str, object]) -> None:
         )
 
 
+#: The longest parameter part of a run's name (characters): a long value is cut, with a digest.
+RUN_NAME_LENGTH = 120
+
+
+def why_it_stopped(error: BaseException) -> str:
+    """What stopped a run, in one line: the cell and the error's own message (a helper's
+    ValueError names the parameter and its range)."""
+    ename, evalue = getattr(error, "ename", None), getattr(error, "evalue", None)
+    if ename is not None:  # papermill's: the kernel's error, in a cell
+        where = getattr(error, "cell_index", None)
+        source = (getattr(error, "source", "") or "").strip().splitlines()
+        cell = f"cell {where}" if where is not None else "a cell"
+        first = f" (`{source[0][:60]}`)" if source else ""
+        return f"{cell}{first} raised {ename}: {evalue}"
+    return f"{type(error).__name__}: {error}"
+
+
 def run_name(notebook: str, parameters: dict[str, object]) -> str:
     """A file-safe name for a run: ``03_simulation__CD=0.155_CL=5.746``."""
     if not parameters:
         return notebook
-    text = "_".join(f"{k}={v}" for k, v in parameters.items())
-    return f"{notebook}__{re.sub(r'[^A-Za-z0-9=._+-]', '-', text)}"
+    text = re.sub(r"[^A-Za-z0-9=._+-]", "-", "_".join(f"{k}={v}" for k, v in parameters.items()))
+    if len(text) > RUN_NAME_LENGTH:  # a file name has at most 255 bytes: the rest as a digest
+        digest = hashlib.sha256(text.encode()).hexdigest()[:12]
+        text = f"{text[:RUN_NAME_LENGTH - 13]}~{digest}"
+    return f"{notebook}__{text}"
 
 
 def execute(notebook: Path, output: Path, parameters: dict[str, object], build: Path,
@@ -166,9 +187,10 @@ def command_run(_words: list[str]) -> int:
         execute(notebook, folder / f"{label}.ipynb", parameters, folder)
     except Exception as error:  # noqa: BLE001 -- said in one line; the failed notebook is kept
         failed = folder / f"{label}.FAILED.ipynb"
-        print(f"make run: {name} failed ({type(error).__name__}); the executed notebook is "
-              f"{failed.relative_to(ROOT) if failed.is_relative_to(ROOT) else failed}",
-              file=sys.stderr)
+        shown = failed.relative_to(ROOT) if failed.is_relative_to(ROOT) else failed
+        left = (f"; the notebook as far as it ran is {shown}" if failed.exists()
+                else "; it left no notebook")
+        print(f"make run: {name} stopped: {why_it_stopped(error)}{left}", file=sys.stderr)
         return 1
     print(f"wrote {(folder / f'{label}.ipynb')} and its ledger and figures")
     return 0
