@@ -644,8 +644,13 @@ def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: fl
 T_END = number("s", above=0.0, at_most=1e9)
 
 
+#: The largest start angle [rad] a flight accepts, as wrap_angle: beyond it sin and cos of a
+#: double have no digits left (1e9 rad is known to about 1e-7 rad).
+ANGLE_LIMIT = 1e9
+
+
 @accepts(glider=GLIDER, V0=numbers_or_array("m/s", positive=True),
-         theta0=numbers_or_array("rad"), t_end=T_END, dt=number("s", above=0.0),
+         theta0=numbers_or_array("rad", limit=ANGLE_LIMIT), t_end=T_END, dt=number("s", above=0.0),
          method=one_of(*METHODS), x0=numbers_or_array("m"), y0=numbers_or_array("m"),
          sample_every=optional(number("steps", at_least=1, at_most=MAX_FLIGHT_STEPS,
                                       whole=True)))
@@ -678,7 +683,8 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop)
 
 
-@accepts(glider=GLIDER, V0=number("m/s", above=0.0), theta0=number("rad"), t_end=T_END,
+@accepts(glider=GLIDER, V0=number("m/s", above=0.0),
+         theta0=number("rad", at_least=-ANGLE_LIMIT, at_most=ANGLE_LIMIT), t_end=T_END,
          x0=number("m"), y0=number("m"), rtol=number("", at_least=1e-13, at_most=1e-2),
          atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)),
          ground=optional(number("m")))
@@ -793,7 +799,7 @@ _COST = {"euler": ((5e-7, 0.0), (1.5e-5, 1.5e-8)), "rk4": ((2.2e-6, 0.0), (6e-5,
 PROGRESS_AFTER = 5.0
 _PART_STEPS = 500_000  # steps between two moves of a single flight's bar (about 0.25 s)
 #: Largest number of right-hand-side evaluations of one converged solution.
-MAX_REFERENCE_EVALUATIONS = 5_000_000
+MAX_REFERENCE_EVALUATIONS = 300_000
 #: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
 BATCH_ENV = "GLIDER_BATCH"
 
@@ -1271,16 +1277,23 @@ def damping_ratio(glider: Any, y: float = 0.0) -> float:
     return float(-lam.real / abs(lam))
 
 
-@accepts(glider=GLIDER)
-def describe_glide(glider: Any) -> str:
-    """The glider's steady glide and phugoid in words, as an explorer's title shows them:
-    V_eq [m/s and km/h], theta_eq [rad], and the phugoid's period [s] and damping ratio [-]
-    (or that it does not oscillate)."""
-    V_eq, theta_eq = equilibrium(glider)
-    text = f"steady glide {V_eq:.1f} m/s ({3.6 * V_eq:.0f} km/h) at {theta_eq + 0.0:.3g} rad"
-    if eigenvalues(glider)[0].imag > 0:
-        return (f"{text}; phugoid period {phugoid_period(glider):.1f} s, damping ratio "
-                f"{damping_ratio(glider):.2g}")
+def _shown(value: float, decimals: int = 1) -> str:
+    """A speed or a time for a title: ``decimals`` from 10 up, three significant figures
+    below (a tiny glider's 0.0031 m/s is not "0.0")."""
+    return f"{value:.{decimals}f}" if abs(value) >= 10 else f"{value:.3g}"
+
+
+@accepts(glider=GLIDER, y=number("m"))
+def describe_glide(glider: Any, y: float = 0.0) -> str:
+    """The glider's steady glide and phugoid at height ``y`` [m] in words, as an explorer's
+    title shows them: V_eq [m/s and km/h], theta_eq [rad], and the phugoid's period [s] and
+    damping ratio [-] (or that it does not oscillate)."""
+    V_eq, theta_eq = equilibrium(glider, y)
+    text = (f"steady glide {_shown(V_eq)} m/s ({_shown(3.6 * V_eq, 0)} km/h) at "
+            f"{theta_eq + 0.0:.3g} rad")
+    if eigenvalues(glider, y)[0].imag > 0:
+        return (f"{text}; phugoid period {_shown(phugoid_period(glider, y))} s, damping ratio "
+                f"{damping_ratio(glider, y):.2g}")
     return f"{text}; no phugoid (real eigenvalues)"
 
 
@@ -1476,7 +1489,7 @@ def observed_order(coarse: float, medium: float, fine: float, ratio: float = 2.0
     return (math.log(first) - math.log(second)) / math.log(ratio)
 
 
-@accepts(theta=numbers_or_array("rad", limit=1e9))
+@accepts(theta=numbers_or_array("rad", limit=ANGLE_LIMIT))
 def wrap_angle(theta: Any) -> Any:
     """Angles ``theta`` [rad], |theta| <= 1e9 (beyond, a double holds an angle to worse than
     1e-7 rad once wrapped), wrapped into (-pi, pi], for plots."""

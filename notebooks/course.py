@@ -81,10 +81,19 @@ PRECISION_RULE = (
 DIGITS = 3
 
 
+def _digits(digits: Any) -> int:
+    if isinstance(digits, bool) or not isinstance(digits, numbers.Integral) or not (
+            1 <= digits <= 6):
+        raise ValueError(f"digits must be an integer in [1, 6] (significant figures); got "
+                         f"{_describe(digits)}")
+    return int(digits)
+
+
 def figures(value: float, digits: int) -> str:
-    """``value`` to ``digits`` significant figures, in plain decimals (no exponent) for the
-    sizes an answer has: 1170 for 1170.4 at 3, 0.000381 for 0.000381398."""
+    """``value`` to ``digits`` (1 to 6) significant figures, in plain decimals (no exponent)
+    for the sizes an answer has: 1170 for 1170.4 at 3, 0.000381 for 0.000381398."""
     value = _real("value", value, "")
+    digits = _digits(digits)
     if value == 0:
         return "0"
     exponent = math.floor(math.log10(abs(value)))
@@ -95,8 +104,11 @@ def figures(value: float, digits: int) -> str:
 
 
 def last_figure(expected: float, digits: int) -> float:
-    """One unit of the ``digits``-th significant figure of ``expected``: the tolerance of an
-    answer asked to that precision [the answer's unit]."""
+    """One unit of the ``digits``-th (1 to 6) significant figure of ``expected`` (not 0): the
+    tolerance of an answer asked to that precision [the answer's unit]."""
+    expected, digits = _real("expected", expected, ""), _digits(digits)
+    if expected == 0:
+        raise ValueError("expected must not be 0 (it has no significant figures)")
     return 10.0 ** (math.floor(math.log10(abs(expected))) - digits + 1)
 
 
@@ -135,10 +147,7 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
         print(f"Exercise {exercise}: not defined for this run -- {undefined}. With the "
               "chapter's default parameters it is.")
         return
-    expected = _real("expected", expected, unit)
-    if isinstance(digits, bool) or not isinstance(digits, int) or not 1 <= digits <= 6:
-        raise ValueError(f"digits must be an integer in [1, 6] (significant figures); got "
-                         f"{_describe(digits)}")
+    expected, digits = _real("expected", expected, unit), _digits(digits)
     _kind("why", why, str, "a string (what the exercise shows)")
     if expected == 0:
         raise ValueError(f"exercise {exercise}: expected must not be 0 (it has no significant "

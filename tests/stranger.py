@@ -229,7 +229,7 @@ def cases() -> list[dict]:
         sim,
         {
             "V0": reals(0.0, math.inf, lo_open=True, typical=20.0, arrays=True),
-            "theta0": reals(-math.inf, math.inf, typical=0.1, arrays=True),
+            "theta0": reals(-1e9, 1e9, typical=0.1, arrays=True),
             "x0": reals(-math.inf, math.inf, typical=3.0, arrays=True),
             "y0": reals(-math.inf, math.inf, typical=3.0, arrays=True),
             # at most MAX_FLIGHT_STEPS = 2e8 steps of 0.25 s; long accepted flights are left out
@@ -348,7 +348,7 @@ def cases() -> list[dict]:
         ref,
         {
             "V0": [(c, a) for c, a in reals(0.0, math.inf, lo_open=True, typical=20.0)[:14]],
-            "theta0": reals(-math.inf, math.inf, typical=0.1)[:12],
+            "theta0": reals(-1e9, 1e9, typical=0.1)[:15],
             "t_end": [
                 ("5.0", True),
                 ("0.0", False),
@@ -773,7 +773,15 @@ def cases() -> list[dict]:
         ("agreement", "rp.agreement('nan')", "report"),
         ("agreement", "rp.agreement('inf')", "report"),
         ("check", "course.check('1.1', 3.0, float('nan'))", "expected"),
-        ("check", "course.check('1.1', 1.0, 1.0, rel=0.0)", "rel"),
+        ("check", "course.check('1.1', 1.0, 1.0, digits=0)", "digits"),
+        ("check", "course.check('1.1', 1.0, 1.0, digits=2.5)", "digits"),
+        ("check", "course.check('1.1', 1.0, 1.0, digits=True)", "digits"),
+        ("figures", "course.figures(float('nan'), 3)", "value"),
+        ("figures", "course.figures(1.0, 7)", "digits"),
+        ("figures", "course.figures('1', 3)", "value"),
+        ("last_figure", "course.last_figure(0.0, 3)", "expected"),
+        ("last_figure", "course.last_figure(1.0, 0)", "digits"),
+        ("last_figure", "course.last_figure(float('inf'), 3)", "expected"),
         ("check", "course.check('1.1', 1.0, 0.0)", "expected"),
         ("factor_slips", "course.factor_slips(['m/s'])", "unit"),
         ("save_figure", "rp.save_figure(FIG, '../escape')", "name"),
@@ -868,6 +876,15 @@ def cases() -> list[dict]:
         ("check", "course.check('1.1', 1.0, 1.0)", "r is None"),
         ("check", "course.check('1.1', float('inf'), 1.0)", "r is None"),  # prints "not yet"
         ("check", "course.check('1.1', '3', 1.0)", "r is None"),
+        ("check", "course.check('1.1', 8.6, 8.575, 'kg/m', digits=3)", "r is None"),
+        ("figures", "course.figures(1170.4, 3)", "r == '1170'"),
+        ("figures", "course.figures(0.000381398, 3)", "r == '0.000381'"),
+        ("figures", "course.figures(np.float32(2.5), 2)", "r == '2.5'"),
+        ("figures", "course.figures(-0.0, 3)", "r == '0'"),
+        ("figures", "course.figures(1e300, 3)", "r == '1e+300'"),
+        ("last_figure", "course.last_figure(8.575, 3)", "close(r, 0.01, 1e-12)"),
+        ("last_figure", "course.last_figure(-1170.4, 2)", "close(r, 100.0, 1e-12)"),
+        ("last_figure", "course.last_figure(Fraction(1, 3), 1)", "close(r, 0.1, 1e-12)"),
         ("check", "course.check('1.1', np.float32(1.0), Fraction(1), 'm')", "r is None"),
         (
             "factor_slips",

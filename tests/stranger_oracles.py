@@ -103,10 +103,13 @@ def describe_glide_ok(r, m, g, CD, CL):
     steady = mp_steady(m, g, CD, CL)
     V = steady[4]
     lam = mp_eigs(mp_jacobian(*steady))[0]
-    speed = f"steady glide {float(V):.1f} m/s ({3.6 * float(V):.0f} km/h)"
+    def shown(value, decimals=1):  # digits kept below 10: a tiny glider's speed is not "0.0"
+        return f"{value:.{decimals}f}" if abs(value) >= 10 else f"{value:.3g}"
+
+    speed = f"steady glide {shown(float(V))} m/s ({shown(3.6 * float(V), 0)} km/h)"
     if abs(lam.imag) > 0:
         return (isinstance(r, str) and r.startswith(speed)
-                and f"phugoid period {2 * math.pi / float(lam.imag):.1f} s" in r)
+                and f"phugoid period {shown(2 * math.pi / float(lam.imag))} s" in r)
     return (isinstance(r, str) and r.startswith(speed)
             and r.endswith("no phugoid (real eigenvalues)"))
 

@@ -338,3 +338,19 @@ def test_a_refused_batch_refuses_before_it_copies_its_starts():
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 4 * starts.nbytes  # the checks' temporaries, never four copies of the starts
+
+
+def test_a_start_angle_beyond_what_sin_and_cos_resolve_is_refused_as_wrap_angle_refuses():
+    for call in (lambda: gh.simulate(gh.Glider(), 30.0, 1e300, 10.0, 0.1),
+                 lambda: gh.simulate(gh.Glider(), 30.0, [0.0, 2e9], 10.0, 0.1),
+                 lambda: gh.reference(gh.Glider(), 30.0, -1e10, 10.0),
+                 lambda: gh.wrap_angle(1e300)):
+        with pytest.raises(ValueError, match=r"theta0?(\[1\])? must be .*1e\+09"):
+            call()
+
+
+def test_describe_glide_keeps_the_digits_of_a_small_glider_and_takes_the_height():
+    tiny = gh.describe_glide(gh.Glider(m=1e-9))
+    assert "steady glide 8.14e-05 m/s (0.000293 km/h)" in tiny and "period 3.69e-05 s" in tiny
+    assert gh.describe_glide(gh.Glider()).startswith("steady glide 50.8 m/s (183 km/h)")
+    assert gh.describe_glide(gh.Glider(), y=0.0) == gh.describe_glide(gh.Glider())

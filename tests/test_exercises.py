@@ -398,3 +398,26 @@ def test_each_question_says_the_precision_its_check_asks_for(notebook):
         digits = exercises.digits_of(check.source)
         named = f"{digits} significant figure{'s' if digits > 1 else ''}"
         assert named in " ".join(question.source.split()), (number, named)
+
+
+def looking_closer(cell):
+    """Whether a cell heads a "Looking closer: ..." section (its labels may come first)."""
+    heading = next((line for line in cell.source.split("\n") if line.startswith("#")), "")
+    return cell.cell_type == "markdown" and re.match(r"#+ Looking closer: \S", heading)
+
+
+def test_the_forensic_sections_open_folded_in_jupyterlab_and_keep_it_through_a_run(tmp_path):
+    sections = [(path.stem, cell) for path in NOTEBOOKS
+                for cell in nbformat.read(path, as_version=4).cells if looking_closer(cell)]
+    assert len({stem for stem, _ in sections}) >= 3  # the chapters with forensic work
+    assert all(cell.metadata.get("jp-MarkdownHeadingCollapsed") is True
+               for _, cell in sections), [stem for stem, c in sections
+                                          if not c.metadata.get("jp-MarkdownHeadingCollapsed")]
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(
+        "## Looking closer: a test", metadata={"jp-MarkdownHeadingCollapsed": True,
+                                               "papermill": {"duration": 1}})])
+    nbformat.write(nb, tmp_path / "n.ipynb")
+    from book import run
+    run.normalize(tmp_path / "n.ipynb")  # what make notebooks does to every stored chapter
+    assert nbformat.read(tmp_path / "n.ipynb", as_version=4).cells[0].metadata == {
+        "jp-MarkdownHeadingCollapsed": True}

@@ -23,8 +23,9 @@ import shutil
 from pathlib import Path
 
 #: The cell metadata a stored or executed notebook keeps (run.normalize strips the rest):
-#: tags, JupyterLab's collapsed state, myst-nb's figure caption and name.
-CELL_METADATA = ("tags", "jupyter", "mystnb")
+#: tags, JupyterLab's collapsed state (of a cell, and of a heading's section: a "Looking
+#: closer" opens folded), myst-nb's figure caption and name.
+CELL_METADATA = ("tags", "jupyter", "jp-MarkdownHeadingCollapsed", "mystnb")
 #: The notebook metadata a chapter's execution depends on (the summary is prose).
 RUN_METADATA = ("kernelspec",)
 #: Environment variables that change what a chapter prints: the project's own (all but
