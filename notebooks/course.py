@@ -69,6 +69,7 @@ UNIT_SLIPS = {
     "m": ("the unit: that is km, the answer is in m", 1e-3),
     "s": ("the unit: that is minutes, the answer is in seconds", 1 / 60),
     "rad": ("the unit: that is degrees, the answer is in radians", 180 / math.pi),
+    "min": ("the unit: that is seconds, the answer is in minutes", 60.0),
 }
 
 
@@ -113,11 +114,11 @@ def last_figure(expected: float, digits: int) -> float:
 
 
 def _figures_given(value: float) -> int:
-    """How many significant figures a typed answer has: 2 for 8.6, 0.21 or 20 (a whole
-    number's zeros count: 20 is read as 2 figures, not 1), 3 for 45.1; an answer computed in
-    code has all of a float's."""
-    if value == int(value) and abs(value) >= 1:
-        return len(str(int(abs(value))))
+    """The fewest significant figures a typed answer can be read with: 2 for 8.6, 0.21 or
+    1400, 1 for 100 or 20 (a whole number's trailing zeros may only hold the place), 3 for
+    45.1; an answer computed in code has all of a float's."""
+    if value == int(value) and 1 <= abs(value) < 1e16:
+        return len(str(int(abs(value))).rstrip("0"))
     for n in range(1, 17):
         if float(f"{value:.{n}g}") == value:
             return n

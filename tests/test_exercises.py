@@ -64,7 +64,7 @@ def test_degrees_for_radians_is_named(capsys):
 
 
 def test_another_wrong_answer_gets_the_hint(capsys):
-    out = checked(capsys, "9.3", 30.0, 25.8, "m/s", hint="V grows like sqrt(m).")
+    out = checked(capsys, "9.3", 33.0, 25.8, "m/s", hint="V grows like sqrt(m).")
     assert "not yet" in out and "V grows like sqrt(m)." in out
 
 
@@ -77,9 +77,14 @@ def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
 
 @pytest.mark.parametrize(("answer", "expected", "digits", "said"), [
     (8.6, 8.575, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (20, 20.4, 3, "right to 2 significant figures -- give 3, as the question asks."),  # 20: two
+    (21, 20.6, 3, "right to 2 significant figures -- give 3, as the question asks."),
     (0.7, 0.6512, 3, "right to 1 significant figure -- give 3, as the question asks."),
-    (30, 25.8, 3, "not yet -- rethink the method."),  # a whole 30 is two figures: wrong at two
+    # A whole number's trailing zeros may only hold the place: 1400 is read as 2 figures, 20
+    # and 100 as 1 (and 30 for 25.8 is right to the one figure it can be read with).
+    (1400, 1373.4, 3, "right to 2 significant figures -- give 3, as the question asks."),
+    (100, 104.2, 3, "right to 1 significant figure -- give 3, as the question asks."),
+    (30, 25.8, 3, "right to 1 significant figure -- give 3, as the question asks."),
+    (1200, 1373.4, 3, "not yet -- rethink the method."),
     (45.1, 45.1304, 5, "right to 3 significant figures -- give 5, as the question asks."),
     (8.58, 8.575, 3, "right (8.58 m; the model's value is 8.5750 m)."),
     (8.57, 8.575, 3, "right (8.57 m; the model's value is 8.5750 m)."),  # a unit: a step rounded
