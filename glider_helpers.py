@@ -683,8 +683,14 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop)
 
 
+#: The largest start angle [rad] of a converged flight: the solver bounds theta's error by
+#: rtol |theta|, which at 1e9 rad would allow 0.1 rad at rtol = 1e-10.
+REFERENCE_ANGLE_LIMIT = 1e3
+
+
 @accepts(glider=GLIDER, V0=number("m/s", above=0.0),
-         theta0=number("rad", at_least=-ANGLE_LIMIT, at_most=ANGLE_LIMIT), t_end=T_END,
+         theta0=number("rad", at_least=-REFERENCE_ANGLE_LIMIT, at_most=REFERENCE_ANGLE_LIMIT),
+         t_end=T_END,
          x0=number("m"), y0=number("m"), rtol=number("", at_least=1e-13, at_most=1e-2),
          atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)),
          ground=optional(number("m")))
@@ -695,7 +701,8 @@ def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float 
 
     The independent solution every reproduced number is compared against; status
     ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments as
-    :func:`simulate` (one flight); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
+    :func:`simulate` (one flight; ``theta0`` within +-1000 rad, since the solver bounds its
+    error relative to |theta|); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
     at ``t = k*dt`` as simulate would, instead of at the solver's steps; ``ground`` [m], below
     ``y0``, ends the flight where it first comes down to that height (a terminal event; status
     ``"ok"``, the last sample the touchdown, :func:`touchdown`).

@@ -82,19 +82,21 @@ PRECISION_RULE = (
 DIGITS = 3
 
 
-def _digits(digits: Any) -> int:
+def _digits(digits: Any, most: int = 6) -> int:
+    """Significant figures asked for: a whole number in [1, most] (a question asks for at
+    most 6; a double holds 17)."""
     if isinstance(digits, bool) or not isinstance(digits, numbers.Integral) or not (
-            1 <= digits <= 6):
-        raise ValueError(f"digits must be an integer in [1, 6] (significant figures); got "
-                         f"{_describe(digits)}")
+            1 <= digits <= most):
+        raise ValueError(f"digits must be an integer in [1, {most}] (significant figures); "
+                         f"got {_describe(digits)}")
     return int(digits)
 
 
 def figures(value: float, digits: int) -> str:
-    """``value`` to ``digits`` (1 to 6) significant figures, in plain decimals (no exponent)
+    """``value`` to ``digits`` (1 to 17) significant figures, in plain decimals (no exponent)
     for the sizes an answer has: 1170 for 1170.4 at 3, 0.000381 for 0.000381398."""
     value = _real("value", value, "")
-    digits = _digits(digits)
+    digits = _digits(digits, most=17)
     if value == 0:
         return "0"
     exponent = math.floor(math.log10(abs(value)))
@@ -113,16 +115,17 @@ def last_figure(expected: float, digits: int) -> float:
     return 10.0 ** (math.floor(math.log10(abs(expected))) - digits + 1)
 
 
-def _figures_given(value: float) -> int:
-    """The fewest significant figures a typed answer can be read with: 2 for 8.6, 0.21 or
-    1400, 1 for 100 or 20 (a whole number's trailing zeros may only hold the place), 3 for
-    45.1; an answer computed in code has all of a float's."""
+def _figures_given(value: float) -> range:
+    """The significant figures a typed answer can be read with: 2 for 8.6 or 0.21, 3 for
+    45.1; a whole number's trailing zeros may hold the place or count (1400: 2 to 4, 20: 1
+    or 2); an answer computed in code has all of a float's (17)."""
     if value == int(value) and 1 <= abs(value) < 1e16:
-        return len(str(int(abs(value))).rstrip("0"))
+        written = str(int(abs(value)))
+        return range(len(written.rstrip("0")), len(written) + 1)
     for n in range(1, 17):
         if float(f"{value:.{n}g}") == value:
-            return n
-    return 17
+            return range(n, n + 1)
+    return range(17, 18)
 
 
 def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
@@ -179,9 +182,10 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
               f"{shown(expected, digits + 2)}).{why}")
         return
     slip, slip_value = _nearest_slip(value, expected, known, tolerance / abs(expected))
-    given = _figures_given(value)
-    coarse = given < digits and off <= last_figure(expected, given) * (1 + 1e-9)
-    if coarse and (slip is None or off <= abs(value - slip_value)):
+    # Right to fewer figures than asked: the most it can be read with (20 for 20.19: two).
+    given = max((n for n in _figures_given(value) if n < digits
+                 and off <= last_figure(expected, n) * (1 + 1e-9)), default=None)
+    if given and (slip is None or off <= abs(value - slip_value)):
         plural = "s" if given > 1 else ""
         print(f"Exercise {exercise}: right to {given} significant figure{plural} -- give "
               f"{digits}, as the question asks.")

@@ -348,7 +348,7 @@ def cases() -> list[dict]:
         ref,
         {
             "V0": [(c, a) for c, a in reals(0.0, math.inf, lo_open=True, typical=20.0)[:14]],
-            "theta0": reals(-1e9, 1e9, typical=0.1)[:15],
+            "theta0": reals(-1e3, 1e3, typical=0.1)[:15],
             "t_end": [
                 ("5.0", True),
                 ("0.0", False),
@@ -777,7 +777,7 @@ def cases() -> list[dict]:
         ("check", "course.check('1.1', 1.0, 1.0, digits=2.5)", "digits"),
         ("check", "course.check('1.1', 1.0, 1.0, digits=True)", "digits"),
         ("figures", "course.figures(float('nan'), 3)", "value"),
-        ("figures", "course.figures(1.0, 7)", "digits"),
+        ("figures", "course.figures(1.0, 18)", "digits"),
         ("figures", "course.figures('1', 3)", "value"),
         ("last_figure", "course.last_figure(0.0, 3)", "expected"),
         ("last_figure", "course.last_figure(1.0, 0)", "digits"),

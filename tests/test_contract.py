@@ -344,8 +344,9 @@ def test_a_start_angle_beyond_what_sin_and_cos_resolve_is_refused_as_wrap_angle_
     for call in (lambda: gh.simulate(gh.Glider(), 30.0, 1e300, 10.0, 0.1),
                  lambda: gh.simulate(gh.Glider(), 30.0, [0.0, 2e9], 10.0, 0.1),
                  lambda: gh.reference(gh.Glider(), 30.0, -1e10, 10.0),
+                 lambda: gh.reference(gh.Glider(), 30.0, 1001.0, 10.0),
                  lambda: gh.wrap_angle(1e300)):
-        with pytest.raises(ValueError, match=r"theta0?(\[1\])? must be .*1e\+09"):
+        with pytest.raises(ValueError, match=r"theta0?(\[1\])? must be .*(1e\+09|1000)"):
             call()
 
 

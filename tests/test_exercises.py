@@ -79,10 +79,11 @@ def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
     (8.6, 8.575, 3, "right to 2 significant figures -- give 3, as the question asks."),
     (21, 20.6, 3, "right to 2 significant figures -- give 3, as the question asks."),
     (0.7, 0.6512, 3, "right to 1 significant figure -- give 3, as the question asks."),
-    # A whole number's trailing zeros may only hold the place: 1400 is read as 2 figures, 20
-    # and 100 as 1 (and 30 for 25.8 is right to the one figure it can be read with).
+    # A whole number's trailing zeros may hold the place or count: told the most figures it
+    # is right to (1400: 2, 20 for 20.19: 2, 100 for 104.2: 2, 30 for 25.8: 1).
     (1400, 1373.4, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (100, 104.2, 3, "right to 1 significant figure -- give 3, as the question asks."),
+    (20, 20.19, 3, "right to 2 significant figures -- give 3, as the question asks."),
+    (100, 104.2, 3, "right to 2 significant figures -- give 3, as the question asks."),
     (30, 25.8, 3, "right to 1 significant figure -- give 3, as the question asks."),
     (1200, 1373.4, 3, "not yet -- rethink the method."),
     (45.1, 45.1304, 5, "right to 3 significant figures -- give 5, as the question asks."),
