@@ -467,7 +467,9 @@ def test_a_page_notebook_hides_code_but_the_parameters_and_collapses_each_answer
     tables = [o["data"]["text/markdown"] for c in page.cells for o in c.get("outputs", [])
               if "| claim | unit | report |" in o.get("data", {}).get("text/markdown", "")]
     assert tables and all(t.startswith(f"{rp.TABLE_KEY}\n\n") for t in tables)
-    assert rp.TABLE_KEY_LAB in json.dumps(merged)
+    stored = ["".join(o.get("data", {}).get("text/markdown", "")) for c in merged["cells"]
+              for o in c.get("outputs", [])]
+    assert any(text.startswith(rp.TABLE_KEY_LAB) for text in stored)  # what JupyterLab shows
     answers = [c for c in page.cells if "solution" in c.metadata.get("tags", [])]
     assert answers and all(":class: dropdown" in c.source and "if answers:" not in c.source
                            for c in answers)
