@@ -103,8 +103,8 @@ def keep_report_numbers(_app: object, env: object) -> list[str]:
 
 #: How a section of the forensic work begins: the book shows it collapsed under its heading.
 LOOKING_CLOSER = "Looking closer"
-togglebutton_hint = "Show this section"
-togglebutton_hint_hide = "Hide this section"
+togglebutton_hint = "Show"
+togglebutton_hint_hide = "Hide"
 
 
 def collapse_looking_closer(_app: object, doctree: nodes.document) -> None:
