@@ -177,13 +177,21 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
               f"quotes; got {_describe(answer)}.")
         return
     off = abs(value - expected)
+    readable = _figures_given(value)
     if off <= tolerance * (1 + 1e-9):  # the margin: a typed 8.58 against 8.575 + round-off
-        print(f"Exercise {exercise}: right ({shown(value, digits)}; the model's value is "
-              f"{shown(expected, digits + 2)}).{why}")
+        # A float keeps no trailing zero: -0.66 may have been typed -0.660, so it is right,
+        # and the check says how it read it.
+        model = f"the model's value is {shown(expected, digits + 2)}"
+        if readable.start < digits and f"{value:.6g}" != figures(value, digits):
+            print(f"Exercise {exercise}: right, read as {shown(value, digits)}, the {digits} "
+                  f"figures asked (a Python number keeps no trailing zero: {value:.6g} may "
+                  f"have been {figures(value, digits)}); {model}.{why}")
+        else:
+            print(f"Exercise {exercise}: right ({f'{value:.6g} {unit}'.rstrip()}; {model}).{why}")
         return
     slip, slip_value = _nearest_slip(value, expected, known, tolerance / abs(expected))
     # Right to fewer figures than asked: the most it can be read with (20 for 20.19: two).
-    given = max((n for n in _figures_given(value) if n < digits
+    given = max((n for n in readable if n < digits
                  and off <= last_figure(expected, n) * (1 + 1e-9)), default=None)
     if given and (slip is None or off <= abs(value - slip_value)):
         plural = "s" if given > 1 else ""

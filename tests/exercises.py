@@ -106,7 +106,7 @@ def verify(executed: Path) -> list[str]:
                 # Rounded to one figure fewer, the answer is either still within one unit of
                 # the asked figure (0.21 for 0.2104: right) or told it is right to fewer (20
                 # for 20.19 is read as one figure: a whole number's zero may hold the place).
-                if ": right (" not in said and ": right to " not in said:
+                if not any(f": right{way}" in said for way in (" (", ", read as ", " to ")):
                     problems.append(f"{executed.stem} exercise {number}: its answer to {fewer} "
                                     f"significant figures gives {said.strip()!r}")
                 rejected.append(f"to {fewer} figures: {said.split(': ', 1)[-1].strip()}")

@@ -89,7 +89,11 @@ def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
     (45.1, 45.1304, 5, "right to 3 significant figures -- give 5, as the question asks."),
     (8.58, 8.575, 3, "right (8.58 m; the model's value is 8.5750 m)."),
     (8.57, 8.575, 3, "right (8.57 m; the model's value is 8.5750 m)."),  # a unit: a step rounded
-    (0.21, 0.21043, 3, "right (0.210 m; the model's value is 0.21043 m)."),  # 0.210 is 0.21
+    # A float keeps no trailing zero: 0.21 may have been typed 0.210, and is right, said so.
+    (0.21, 0.21043, 3, ("right, read as 0.210 m, the 3 figures asked (a Python number keeps no "
+                        "trailing zero: 0.21 may have been 0.210); the model's value is "
+                        "0.21043 m.")),
+    (310, 309.2, 3, "right (310 m; the model's value is 309.20 m)."),  # it may be 3 figures
     (21.2, 21.39, 3, ("not yet -- right to 2 significant figures but not to 3: carry every "
                       "figure through the steps and round only the answer.")),
     (21.21, 21.39, 3, "not yet -- right to 2 significant figures but not to 3"),

@@ -177,8 +177,9 @@ def test_a_moved_verdict_is_reported(tmp_path):
 
 
 # --- the book's targets and sources -----------------------------------------------------------
-#: A MyST target of a claim, on a line of its own: the ledger page links each claim id to it.
-CLAIM_LABEL = re.compile(r"\(claim-([a-z0-9]+)\)=")
+#: The claims a cell labels, on a line of their own (the book makes each a MyST target, which
+#: the ledger page links each claim id to; JupyterLab shows none of it).
+CLAIM_LABELS = re.compile(r"<!-- claims: ([a-z0-9]+(?: [a-z0-9]+)*) -->")
 BIBLIOGRAPHY = ROOT / "notebooks" / "references.bib"
 CITE = re.compile(r"\{cite:[pt]\}`([^`]+)`")
 
@@ -193,13 +194,14 @@ def test_every_claim_has_one_label_before_the_section_or_paragraph_that_computes
     for source in markdown_sources(notebook):
         lines = source.split("\n")
         for k, line in enumerate(lines):
-            if "(claim-" not in line:
+            assert "(claim-" not in line, line  # a MyST target would show in JupyterLab
+            if "claims:" not in line:
                 continue
-            match = CLAIM_LABEL.fullmatch(line)
+            match = CLAIM_LABELS.fullmatch(line)
             assert match, line  # first (and only) thing on its line
-            labels.append(match[1])
-            following = next((ln for ln in lines[k:] if not CLAIM_LABEL.fullmatch(ln)), "")
-            assert following.strip(), line  # stacked labels, then the heading or paragraph
+            labels += match[1].split()
+            following = lines[k + 1] if k + 1 < len(lines) else ""
+            assert following.strip(), line  # then the heading or paragraph it labels
     # Exactly one label for each claim of the chapter's ledger, and none for anything else.
     assert sorted(labels) == sorted(claim.lower() for claim in REVIEWED[notebook.stem])
 

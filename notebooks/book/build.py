@@ -200,6 +200,8 @@ def page_notebook(merged: dict) -> nbformat.NotebookNode:
             continue
         if tags & LAB_ONLY:
             continue
+        if cell.cell_type == "markdown":  # the claims' targets, which JupyterLab never shows
+            cell.source = pages.book_labels(cell.source)
         if cell.cell_type == "code" and not tags & SHOWN_CODE:
             cell.metadata["tags"] = sorted(tags | {"remove-input"})
         for output in cell.get("outputs", []):  # the ledger's rows are for the ledger page

@@ -2,7 +2,7 @@
 its chapters, how to run it, the key findings), the conclusions (every finding sorted by
 what it is) and the ledger (every claim, with the key to its tables), from the ledgers the
 chapters wrote. Every claim id links to the place in its chapter that computes it (the
-chapter's ``(claim-<id>)=`` label).
+chapter's ``<!-- claims: <id> -->`` comment, a ``(claim-<id>)=`` target on its page).
 """
 
 from __future__ import annotations
@@ -31,8 +31,15 @@ SUMMARY = (
     "DOP853 at rtol = 1e-12), and gets a computed verdict.")
 #: The label of the key to the reproduction tables, on the ledger page.
 KEY_LABEL = "ledger-key"
-#: A claim's label in its chapter: ``(claim-s6c)=`` before the section that computes it.
-CLAIM_LABEL = re.compile(r"^\(claim-([a-z0-9]+)\)=\s*$", re.MULTILINE)
+#: The claims a chapter's markdown labels, on a line of their own before the section or
+#: paragraph that computes them: ``<!-- claims: s6 s6c -->``, an HTML comment that JupyterLab
+#: does not show; the book's page makes each a MyST target, ``(claim-s6c)=`` (book_labels).
+CLAIM_LABELS = re.compile(r"^<!-- claims: ([a-z0-9]+(?: [a-z0-9]+)*) -->$", re.MULTILINE)
+
+
+def book_labels(source: str) -> str:
+    """A markdown cell's claim comment as the MyST targets the book's links point to."""
+    return CLAIM_LABELS.sub(lambda m: "\n".join(f"(claim-{c})=" for c in m[1].split()), source)
 
 
 def _heading(notebook: Path) -> str:
@@ -59,7 +66,7 @@ def claim_labels(notebook: Path) -> set[str]:
     """The claim ids (lower case) that ``notebook``'s markdown labels."""
     cells = nbformat.read(notebook, as_version=4).cells
     return {label for cell in cells if cell.cell_type == "markdown"
-            for label in CLAIM_LABEL.findall(cell.source)}
+            for labels in CLAIM_LABELS.findall(cell.source) for label in labels.split()}
 
 
 def exercises_of(notebook: Path) -> int:
