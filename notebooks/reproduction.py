@@ -270,6 +270,36 @@ COLUMNS: tuple[tuple[str, Callable[[Claim], str]], ...] = (
 )
 
 
+def run_differences(parameters: dict, report_parameters: dict, *,
+                    glider: Any = None) -> list[str]:
+    """What makes a run other than the report's case, one phrase each ("C_D = 0.155 kg/m, the
+    report's 0.04"): a ``glider`` of another model or other values than :data:`REPORT_GLIDER`,
+    and each of ``parameters`` (by name) that differs from ``report_parameters``."""
+    gh.optional(gh.GLIDER)("glider", glider)
+    found = []
+    if glider is not None and type(glider) is not type(REPORT_GLIDER):
+        found.append(f"the model {type(glider).__name__}, not the report's")
+    elif glider is not None:
+        found += [f"{p.field} = {getattr(glider, p.field):g} {p.unit}, the report's "
+                  f"{getattr(REPORT_GLIDER, p.field):g}" for p in glider.model.table
+                  if getattr(glider, p.field) != getattr(REPORT_GLIDER, p.field)]
+    found += [f"{name} = {value:g}, the report's {report_parameters[name]:g}"
+              for name, value in parameters.items() if value != report_parameters.get(name)]
+    return found
+
+
+def this_run(parameters: dict, report_parameters: dict, *, glider: Any = None) -> str:
+    """Which case a chapter's run flies, in one line for its first output: the report's, or
+    which values differ and what that means for the prose (written for the report's case)."""
+    differences = run_differences(parameters, report_parameters, glider=glider)
+    if not differences:
+        return ("This run is the report's case (its glider and values): the prose and the "
+                "reproduction table are about it.")
+    return ("This run is NOT the report's case: " + "; ".join(differences) + ". The prose was "
+            "written for the report's case: where it gives a number, the cells print this run's, "
+            "and the reproduction table's verdicts are n/a.")
+
+
 class Ledger:
     """The reproduction table of one notebook, shown and saved (``<BUILD>/ledger/<notebook>.json``).
 
@@ -298,9 +328,8 @@ class Ledger:
                 parameters is not None and set(parameters) != set(report_parameters)):
             raise ValueError(f"parameters and report_parameters must name the same values; got "
                              f"{sorted(parameters or {})} and {sorted(report_parameters or {})}")
-        gh.optional(gh.GLIDER)("glider", glider)
-        self.report_case = parameters == report_parameters and (
-            glider is None or (type(glider) is type(REPORT_GLIDER) and glider == REPORT_GLIDER))
+        self.report_case = not run_differences(parameters or {}, report_parameters or {},
+                                               glider=glider)
         self.method = _kind("method", method, str, "a string")
         self.rows: list[Claim] = []
 

@@ -2,11 +2,15 @@
 
 import dataclasses
 import json
+from pathlib import Path
 
+import nbformat
 import pytest
 
 import glider_helpers as gh
 import reproduction as rp
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def added(*arguments, ledger=None, **keywords):
@@ -250,3 +254,23 @@ def test_what_ours_is_leads_the_remarks_and_a_method_claim_needs_no_model_cause(
                note="n")
     row = ledger.rows[0]
     assert (row.model_verdict, row.remarks()) == ("n/a", "ours: the step alone; n")
+
+
+def test_a_run_says_first_whether_it_is_the_reports_case_and_what_differs():
+    same = rp.this_run({"V0": 30.0}, {"V0": 30.0}, glider=gh.Glider())
+    assert same.startswith("This run is the report's case")
+    heavier = rp.this_run({"V0": 20.0}, {"V0": 30.0}, glider=gh.Glider(m=500.0))
+    assert heavier.startswith("This run is NOT the report's case: m = 500 kg, the report's 390; "
+                              "V0 = 20, the report's 30. The prose was written for the report's")
+    assert rp.run_differences({}, {}, glider=gh.Glider(CD=0.155)) == [
+        "CD = 0.155 kg/m, the report's 0.04"]
+    assert rp.Ledger("t", {"V0": 20.0}, {"V0": 30.0}).report_case is False
+    assert rp.Ledger("t", {"V0": 30.0}, {"V0": 30.0}, glider=gh.Glider()).report_case is True
+
+
+def test_each_stored_chapter_says_first_that_it_is_the_reports_case():
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        cells = nbformat.read(path, as_version=4).cells
+        printed = next("".join(o.get("text", "") for o in c.outputs) for c in cells
+                       if c.cell_type == "code" and any(o.get("text") for o in c.outputs))
+        assert printed.startswith("This run is the report's case"), path.stem
