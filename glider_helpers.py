@@ -43,15 +43,15 @@ from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
-    "LABELS", "MODEL", "PARAMETERS", "RHO_SEA_LEVEL", "DragPolar", "Flight", "Glider",
-    "Parameter", "Sailplane", "amplification_factor", "damping_ratio", "derive_model",
-    "describe_glide",
+    "LABELS", "MODEL", "NUMBER_TEXT", "PARAMETERS", "RHO_SEA_LEVEL", "DragPolar", "Flight",
+    "Glider", "Parameter", "Sailplane", "amplification_factor", "checked_kind", "checked_real",
+    "damping_ratio", "derive_model", "describe_glide", "describe_value",
     "eigenvalues", "equilibrium", "euler_step", "fit_damped_oscillation", "frozen_equation",
     "glider_class", "halve_until", "jacobian", "lumped", "mark_vertical_exaggeration",
     "max_errors", "observed_order", "oscillation_period", "phugoid_period",
     "plot_direction_field", "plot_phase", "plot_stability_region", "plot_time_series",
     "plot_trajectory", "reference", "report_rates", "rhs", "rk4_step", "simulate", "slope",
-    "stability_limit", "stall_speed", "touchdown", "velocity_peaks", "wrap_angle",
+    "stability_limit", "stall_speed", "touchdown", "unattended", "velocity_peaks", "wrap_angle",
 ]
 
 
@@ -86,8 +86,8 @@ def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Calla
 
 def number(unit: str = "", **bounds: Any) -> Callable[[str, Any], float]:
     """A finite number [unit] as a float; ``bounds``: ``above``, ``at_least``, ``at_most``,
-    ``whole`` (see :func:`_real`)."""
-    return lambda name, value: _real(name, value, unit, **bounds)
+    ``whole`` (see :func:`checked_real`)."""
+    return lambda name, value: checked_real(name, value, unit, **bounds)
 
 
 def numbers_or_array(unit: str = "", **options: Any) -> Callable[[str, Any], Any]:
@@ -98,13 +98,13 @@ def numbers_or_array(unit: str = "", **options: Any) -> Callable[[str, Any], Any
 
 def one_of(*choices: str) -> Callable[[str, Any], str]:
     """One of the strings ``choices``."""
-    return lambda name, value: _kind(name, value, choices)
+    return lambda name, value: checked_kind(name, value, choices)
 
 
 def instance(kind: Any, what: str, test: Callable[[Any], bool] | None = None
              ) -> Callable[[str, Any], Any]:
     """An instance of ``kind`` (described as ``what``) that passes ``test``."""
-    return lambda name, value: _kind(name, value, kind, what, test=test)
+    return lambda name, value: checked_kind(name, value, kind, what, test=test)
 
 
 def optional(check: Callable[[str, Any], Any]) -> Callable[[str, Any], Any]:
@@ -448,7 +448,8 @@ class _GliderBehaviour:
 
     def __post_init__(self) -> None:
         for p in self.model.table:  # each field's range, as PARAMETERS declares it
-            value = _real(p.field, getattr(self, p.field), p.unit, at_least=p.low, at_most=p.high)
+            value = checked_real(p.field, getattr(self, p.field), p.unit, at_least=p.low,
+                                 at_most=p.high)
             object.__setattr__(self, p.field, value)
 
     @property
@@ -524,7 +525,7 @@ def _a_state(state: Any) -> bool:
 
 def _state(name: str, state: Any) -> tuple:
     """``(V [m/s, > 0], theta [rad], x [m], y [m])``: numbers, or arrays of numbers."""
-    _kind(name, state, tuple | list, "(V, theta, x, y)", test=_a_state)
+    checked_kind(name, state, tuple | list, "(V, theta, x, y)", test=_a_state)
     return tuple(_reals(f"{name}[{k}]", v, unit, positive=k == 0)
                  for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"), strict=True)))
 
@@ -811,7 +812,7 @@ MAX_REFERENCE_EVALUATIONS = 300_000
 BATCH_ENV = "GLIDER_BATCH"
 
 
-def _unattended() -> bool:
+def unattended() -> bool:
     """True in unattended runs (BATCH_ENV set): no progress bars, no widgets."""
     return os.environ.get(BATCH_ENV, "") not in ("", "0")
 
@@ -930,7 +931,7 @@ def _estimate(method: str, steps: float, width: int) -> float:
 def _progress(method: str, steps: int, width: int) -> Any:
     """A progress bar (tqdm.auto: a widget in a notebook, a line on a terminal) over
     ``steps`` steps when they are estimated to take more than PROGRESS_AFTER; else None."""
-    if _estimate(method, steps, width) < PROGRESS_AFTER or _unattended():
+    if _estimate(method, steps, width) < PROGRESS_AFTER or unattended():
         return None
     from tqdm.auto import tqdm
 
@@ -1100,10 +1101,10 @@ class Flight:
     _checked: dataclasses.InitVar[bool] = False
 
     def __post_init__(self, _checked: bool) -> None:
-        _kind("glider", self.glider, _GliderBehaviour, "a gh.Glider")
-        _kind("method", self.method, (*METHODS, "dop853"))
+        checked_kind("glider", self.glider, _GliderBehaviour, "a gh.Glider")
+        checked_kind("method", self.method, (*METHODS, "dop853"))
         if self.dt is not None:
-            _real("dt", self.dt, "s", above=0.0)
+            checked_real("dt", self.dt, "s", above=0.0)
         shapes = {np.shape(getattr(self, q)) for q in ("V", "theta", "x", "y")}
         if len(shapes) != 1 or np.ndim(self.t) != 1 or next(iter(shapes))[:1] != np.shape(self.t):
             raise ValueError(f"t, V, theta, x and y must have matching shapes; got t "
@@ -1112,9 +1113,9 @@ class Flight:
             _reals(name, np.ma.getdata(getattr(self, name)))
         if not _checked and (np.any(np.diff(self.t) <= 0) or np.any(np.ma.getdata(self.V) < 0)):
             raise ValueError("t must increase from sample to sample and V be >= 0 m/s; got t = "
-                             f"{_describe(self.t)}, V = {_describe(self.V)}")
+                             f"{describe_value(self.t)}, V = {describe_value(self.V)}")
         if not set(np.atleast_1d(self.status)) <= set(STATUSES):
-            raise ValueError(f"status must be one of {STATUSES}; got {_describe(self.status)}")
+            raise ValueError(f"status must be one of {STATUSES}; got {describe_value(self.status)}")
 
     @property
     def is_batch(self) -> bool:
@@ -1131,7 +1132,8 @@ class Flight:
         if not self.is_batch:
             raise ValueError("member() needs a batch flight (V0 and theta0 given as arrays)")
         width = np.shape(self.V)[1]
-        index = int(_real("index", index, "", at_least=-width, at_most=width - 1, whole=True))
+        index = int(checked_real("index", index, "", at_least=-width, at_most=width - 1,
+                                 whole=True))
         steps = int(self.steps[index])
         stored = np.rint(self.t / self.dt).astype(int)
         on_grid = stored <= steps
@@ -1198,9 +1200,9 @@ def frozen_equation(glider: Any, variable: str, initial: float, frozen: float, t
     # Which of initial and frozen is the speed depends on variable: checked here, not declared.
     speed, angle = (frozen, initial) if variable == "theta" else (initial, frozen)
     held = " (the speed held)" if variable == "theta" else ""
-    V = _real("frozen" if variable == "theta" else "initial", speed, f"m/s{held}", above=0.0)
-    theta = _real("initial" if variable == "theta" else "frozen", angle,
-                  "rad" if variable == "theta" else "rad (the angle held)")
+    V = checked_real("frozen" if variable == "theta" else "initial", speed, f"m/s{held}", above=0.0)
+    theta = checked_real("initial" if variable == "theta" else "frozen", angle,
+                         "rad" if variable == "theta" else "rad (the angle held)")
     row, f = (0 if variable == "V" else 1), slope(glider, moving=variable)
     if dt is None:
         if t_end > 1e7:
@@ -1326,7 +1328,7 @@ def _decaying(name: str, value: Any) -> complex:
     lam = _complex_numbers(name, value, math.inf, "a complex eigenvalue [1/s]")
     if not (np.ndim(lam) == 0 and lam.real < 0 and 1e-100 <= abs(lam) <= 1e100):
         raise ValueError(f"{name} must have a negative real part (a decaying mode) and |{name}| "
-                         f"in [1e-100, 1e100] 1/s; got {_describe(value)}")
+                         f"in [1e-100, 1e100] 1/s; got {describe_value(value)}")
     return complex(lam)
 
 
@@ -1371,7 +1373,7 @@ def _oscillating(name: str, value: Any) -> complex:
     guess = _complex_numbers(name, value, 1e100, "a complex number [1/s]")
     if not (np.ndim(guess) == 0 and guess.imag > 0):
         raise ValueError(f"{name} must have a finite, positive imaginary part [1/s]; got "
-                         f"{_describe(value)}")
+                         f"{describe_value(value)}")
     return complex(guess)
 
 
@@ -1420,8 +1422,9 @@ def fit_damped_oscillation(t: Any, values: Any, guess: complex) -> DampedOscilla
 
 
 def _single(name: str, flight: Any) -> Flight:
-    return _kind(name, flight, Flight, f"a single gh.Flight (for a batch use {name}.member(i))",
-                 test=lambda f: not f.is_batch)
+    return checked_kind(name, flight, Flight,
+                        f"a single gh.Flight (for a batch use {name}.member(i))",
+                        test=lambda f: not f.is_batch)
 
 
 class Peaks(NamedTuple):
@@ -1523,7 +1526,7 @@ def halve_until(error: Callable[[float], float], target: float, dt: float,
         value = error(dt)
         if not (isinstance(value, numbers.Real) and value >= 0):
             raise ValueError(f"error({dt:g}) must return a number >= 0, or an infinite one for "
-                             f"'fails'; got {_describe(value)}")
+                             f"'fails'; got {describe_value(value)}")
         if value <= target:
             return dt, float(value)
         dt /= 2
@@ -1881,17 +1884,19 @@ def plot_stability_region(method: str, ax: plt.Axes | None = None,
 
 
 # 10. The input checks: every bad value a ValueError naming the parameter and its range.
-_NUMBER = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"  # a number as a caller might type it
+NUMBER_TEXT = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"  # a number as a caller might type it
 
 
-def _describe(value: Any) -> str:
+def describe_value(value: Any) -> str:
+    """How a refused value is shown in a message: its repr, cut at 60 characters, and its
+    type ("'3' (a str)")."""
     text = repr(value)
     return f"{text[:60]}{'...' if len(text) > 60 else ''} (a {type(value).__name__})"
 
 
-def _real(name: str, value: Any, unit: str = "", *, above: float | None = None,
-          at_least: float | None = None, at_most: float | None = None,
-          whole: bool = False) -> float:
+def checked_real(name: str, value: Any, unit: str = "", *, above: float | None = None,
+                 at_least: float | None = None, at_most: float | None = None,
+                 whole: bool = False) -> float:
     """``value`` as a finite float, within an open (``above``) or closed lower bound and a
     closed upper one (and a whole number if ``whole``); else a ValueError naming ``name``."""
     low, open_low = (above, True) if above is not None else (at_least, False)
@@ -1904,19 +1909,19 @@ def _real(name: str, value: Any, unit: str = "", *, above: float | None = None,
     rule = f"{rule} {unit}".strip()
     if isinstance(value, str):
         hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill use -p "
-                f"{name} {value}, not -r") if re.fullmatch(_NUMBER, value.strip()) else ""
+                f"{name} {value}, not -r") if re.fullmatch(NUMBER_TEXT, value.strip()) else ""
         raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}, not the "
                          f"string {value!r}{hint}")
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}; got "
-                         f"{_describe(value)}")
+                         f"{describe_value(value)}")
     try:
         number = float(value)
     except OverflowError:  # an int or Fraction beyond a float's range
         raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''} within a "
-                         f"float's range (|x| < 1.8e308); got {_describe(value)}") from None
+                         f"float's range (|x| < 1.8e308); got {describe_value(value)}") from None
     if not math.isfinite(number):
         raise ValueError(f"{name} must be a finite number{f' ({rule})' if rule else ''}; "
                          f"got {number!r}")
@@ -1935,7 +1940,8 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
     than ``limit`` in size; with ``pair``, a (low, high) pair of numbers with low < high."""
     if pair:
         if not isinstance(value, tuple | list) or len(value) != 2:
-            raise ValueError(f"{name} must be a pair (low, high) in {unit}; got {_describe(value)}")
+            raise ValueError(f"{name} must be a pair (low, high) in {unit}; got "
+                             f"{describe_value(value)}")
         low, high = (_reals(f"{name}[{k}]", v, unit, positive=positive, limit=limit)
                      for k, v in enumerate(value))
         if not (np.ndim(low) == np.ndim(high) == 0 and low < high):
@@ -1949,14 +1955,14 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
         value = value[()]
     if not isinstance(value, np.ndarray | list | tuple):
         low = {"above": 0.0} if positive else {"at_least": -limit} if bounded else {}
-        return _real(name, value, unit, **low, at_most=limit if bounded else None)
+        return checked_real(name, value, unit, **low, at_most=limit if bounded else None)
     try:
         array = np.asarray(value)
     except ValueError:
         raise ValueError(f"{name} must be a number or an array of numbers; "
-                         f"got {_describe(value)}") from None
+                         f"got {describe_value(value)}") from None
     if array.size == 0 or array.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must hold numbers ({rule}); got {_describe(value)}")
+        raise ValueError(f"{name} must hold numbers ({rule}); got {describe_value(value)}")
     if array.dtype.kind != "f":
         array = array.astype(float)
     bad = ~np.isfinite(array) | (np.abs(array) > limit)
@@ -1969,8 +1975,8 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
     return array
 
 
-def _kind(name: str, value: Any, kind: Any, what: str = "", *,
-          test: Callable[[Any], bool] | None = None) -> Any:
+def checked_kind(name: str, value: Any, kind: Any, what: str = "", *,
+                 test: Callable[[Any], bool] | None = None) -> Any:
     """``value`` if it is one of ``kind`` (a tuple of strings: the choices), matches it (a
     compiled pattern) or is an instance of it (a type) -- and passes ``test``; else a
     ValueError naming ``name`` and what it must be."""
@@ -1981,7 +1987,7 @@ def _kind(name: str, value: Any, kind: Any, what: str = "", *,
     else:
         ok = isinstance(value, kind)
     if not ok or (test is not None and not test(value)):
-        raise ValueError(f"{name} must be {what}; got {_describe(value)}")
+        raise ValueError(f"{name} must be {what}; got {describe_value(value)}")
     return value
 
 
@@ -2002,7 +2008,7 @@ def _complex_numbers(name: str, value: Any, limit: float, what: str = "") -> Any
     if values is None or values.size == 0 or not (np.abs(values) <= limit).all():
         bound = f" with |{name}| <= {limit:g}" if math.isfinite(limit) else ""
         what = what or "a finite complex number, or a non-empty array of them"
-        raise ValueError(f"{name} must be {what}{bound}; got {_describe(value)}")
+        raise ValueError(f"{name} must be {what}{bound}; got {describe_value(value)}")
     return values[()]
 
 

@@ -15,7 +15,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
-from glider_helpers import _describe, _kind, _real, _unattended
+from glider_helpers import checked_kind, checked_real, describe_value, unattended
 
 __all__ = ["DIGITS", "PRECISION_RULE", "UNIT_SLIPS", "USUAL_SLIPS", "check", "explore",
            "factor_slips", "figures", "last_figure"]
@@ -35,16 +35,17 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     set), one call of ``function`` with its defaults: nbclient can deadlock on
     widget messages (jupyter/nbclient#312).  ``controls`` go to ``interact``.
     """
-    _kind("function", function, Callable, "a function that draws")
+    checked_kind("function", function, Callable, "a function that draws")
     for name, control in controls.items():
-        _kind(name, control, tuple, "a slider (low, high) or (low, high, step)", test=lambda c: (
-            len(c) in (2, 3) and all(isinstance(v, numbers.Real) for v in c) and c[0] < c[1]))
+        checked_kind(name, control, tuple, "a slider (low, high) or (low, high, step)",
+                     test=lambda c: (len(c) in (2, 3) and c[0] < c[1]
+                                     and all(isinstance(v, numbers.Real) for v in c)))
     try:
         inspect.signature(function).bind()
     except TypeError:
         raise ValueError("function must give every argument a default (the figure drawn before "
                          "the sliders move)") from None
-    if _unattended():
+    if unattended():
         function()
         if os.environ.get(ENDS_ENV, "") not in ("", "0"):
             for name, (low, high, *_) in controls.items():
@@ -88,14 +89,14 @@ def _digits(digits: Any, most: int = 6) -> int:
     if isinstance(digits, bool) or not isinstance(digits, numbers.Integral) or not (
             1 <= digits <= most):
         raise ValueError(f"digits must be an integer in [1, {most}] (significant figures); "
-                         f"got {_describe(digits)}")
+                         f"got {describe_value(digits)}")
     return int(digits)
 
 
 def figures(value: float, digits: int) -> str:
     """``value`` to ``digits`` (1 to 17) significant figures, in plain decimals (no exponent)
     for the sizes an answer has: 1170 for 1170.4 at 3, 0.000381 for 0.000381398."""
-    value = _real("value", value, "")
+    value = checked_real("value", value, "")
     digits = _digits(digits, most=17)
     if value == 0:
         return "0"
@@ -109,7 +110,7 @@ def figures(value: float, digits: int) -> str:
 def last_figure(expected: float, digits: int) -> float:
     """One unit of the ``digits``-th (1 to 6) significant figure of ``expected`` (not 0): the
     tolerance of an answer asked to that precision [the answer's unit]."""
-    expected, digits = _real("expected", expected, ""), _digits(digits)
+    expected, digits = checked_real("expected", expected, ""), _digits(digits)
     if expected == 0:
         raise ValueError("expected must not be 0 (it has no significant figures)")
     return 10.0 ** (math.floor(math.log10(abs(expected))) - digits + 1)
@@ -147,12 +148,12 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
     ``undefined``: why this run's case has no answer (a flight with no crests to measure,
     say); the check then says so, and ``expected`` is not read.
     """
-    if _kind("undefined", undefined, str, "a string (why there is no answer here)"):
+    if checked_kind("undefined", undefined, str, "a string (why there is no answer here)"):
         print(f"Exercise {exercise}: not defined for this run -- {undefined}. With the "
               "chapter's default parameters it is.")
         return
-    expected, digits = _real("expected", expected, unit), _digits(digits)
-    _kind("why", why, str, "a string (what the exercise shows)")
+    expected, digits = checked_real("expected", expected, unit), _digits(digits)
+    checked_kind("why", why, str, "a string (what the exercise shows)")
     if expected == 0:
         raise ValueError(f"exercise {exercise}: expected must not be 0 (it has no significant "
                          "figures)")
@@ -171,10 +172,10 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
                   f"figures asked (within {shown(tolerance, 1)} is right).{why}")
         return
     try:
-        value = _real("answer", answer, unit)
+        value = checked_real("answer", answer, unit)
     except ValueError:  # a reader's slip, answered like any other
         print(f"Exercise {exercise}: not yet -- the answer must be a finite number, without "
-              f"quotes; got {_describe(answer)}.")
+              f"quotes; got {describe_value(answer)}.")
         return
     off = abs(value - expected)
     readable = _figures_given(value)
@@ -210,7 +211,7 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
 def factor_slips(unit: str) -> dict[str, float]:
     """The slips every answer in ``unit`` invites, each a factor of the right answer: the
     usual ones and the unit's own (make exercises builds its wrong answers from these too)."""
-    name, factor = UNIT_SLIPS.get(_kind("unit", unit, str, "a unit as a string, e.g. 'm/s'"),
+    name, factor = UNIT_SLIPS.get(checked_kind("unit", unit, str, "a unit as a string, e.g. 'm/s'"),
                                   (None, None))
     return {**USUAL_SLIPS, **({name: factor} if name else {})}
 
@@ -218,10 +219,10 @@ def factor_slips(unit: str) -> dict[str, float]:
 def _known_slips(expected: float, unit: str, slips: Any) -> dict[str, float]:
     """Every slip a check names, with the wrong answer it gives [unit]: the factor slips of
     ``unit`` and the exercise's own ``slips``."""
-    _kind("slips", slips, dict | type(None), "a dict of wrong answers by what went wrong")
+    checked_kind("slips", slips, dict | type(None), "a dict of wrong answers by what went wrong")
     known = {name: factor * expected for name, factor in factor_slips(unit).items()}
     for name, wrong in (slips or {}).items():
-        known[_kind("slips", name, str, "what went wrong, as a string")] = _real(
+        known[checked_kind("slips", name, str, "what went wrong, as a string")] = checked_real(
             f"slips[{name!r}]", wrong, unit)
     return known
 

@@ -28,7 +28,7 @@ import matplotlib.pyplot as plt
 import sympy as sp
 
 import glider_helpers as gh
-from glider_helpers import _NUMBER, _kind, _real
+from glider_helpers import NUMBER_TEXT, checked_kind, checked_real
 
 __all__ = [
     "BUILD", "COLUMNS", "HOW_TO_READ", "KINDS", "LEDGER_MIME", "PRECISION_RULE", "REPORT_GLIDER",
@@ -144,8 +144,8 @@ def agreement(report: str) -> Agreement:
     """The precision rule (:data:`PRECISION_RULE`) applied to a value as the report prints it:
     ``"50.83"``, ``"about 900"``, ``"<= 0.1"`` or ``"36–38.5"``.
     """
-    _kind("report", report, str, "the printed value as a string, e.g. '50.83'")
-    match = re.fullmatch(rf"(about |<= )?({_NUMBER})(?:–({_NUMBER}))?", report)
+    checked_kind("report", report, str, "the printed value as a string, e.g. '50.83'")
+    match = re.fullmatch(rf"(about |<= )?({NUMBER_TEXT})(?:–({NUMBER_TEXT}))?", report)
     if match is None or (match[3] and match[1]):
         raise ValueError(f"report must be a number as printed ('50.83'), 'about N', '<= N' or a "
                          f"range 'A–B'; got {report!r}")
@@ -203,12 +203,12 @@ class Claim:
     ours: str = ""
 
     def __post_init__(self) -> None:
-        _kind("kind", self.kind, ("", *KINDS))
-        _kind("method_verdict", self.method_verdict, VERDICTS)
-        _kind("model_verdict", self.model_verdict, VERDICTS)
-        _kind("source", self.source, SOURCES)
+        checked_kind("kind", self.kind, ("", *KINDS))
+        checked_kind("method_verdict", self.method_verdict, VERDICTS)
+        checked_kind("model_verdict", self.model_verdict, VERDICTS)
+        checked_kind("source", self.source, SOURCES)
         if self.report is not None:
-            _kind("report", self.report, str, "the printed value as a string, or None")
+            checked_kind("report", self.report, str, "the printed value as a string, or None")
         for name in ("method", "converged"):  # a number within a float's range, or None
             self.__dict__[name] = gh.optional(gh.number())(name, getattr(self, name))
 
@@ -318,19 +318,19 @@ class Ledger:
     def __init__(self, notebook: str, parameters: dict | None = None,
                  report_parameters: dict | None = None, *, glider: Any = None,
                  method: str = "the report's method") -> None:
-        self.notebook = _kind("notebook", notebook, _FILE_NAME, "a file name of letters, digits, "
-                              "'_', '-' and '.' (no '/' or leading '.')")
+        self.notebook = checked_kind("notebook", notebook, _FILE_NAME, "a file name of letters, "
+                                     "digits, '_', '-' and '.' (no '/' or leading '.')")
         for name, values in (("parameters", parameters), ("report_parameters", report_parameters)):
-            _kind(name, values, dict | type(None), "a dict of values by parameter name")
+            checked_kind(name, values, dict | type(None), "a dict of values by parameter name")
             for key, value in (values or {}).items():
-                _real(f"{name}[{key!r}]", value)
+                checked_real(f"{name}[{key!r}]", value)
         if (parameters is None) != (report_parameters is None) or (
                 parameters is not None and set(parameters) != set(report_parameters)):
             raise ValueError(f"parameters and report_parameters must name the same values; got "
                              f"{sorted(parameters or {})} and {sorted(report_parameters or {})}")
         self.report_case = not run_differences(parameters or {}, report_parameters or {},
                                                glider=glider)
-        self.method = _kind("method", method, str, "a string")
+        self.method = checked_kind("method", method, str, "a string")
         self.rows: list[Claim] = []
 
     def add(self, id: str, section: str, claim: str, unit: str, report: str | None,
@@ -358,15 +358,15 @@ class Ledger:
         texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
                      ruled_out=ruled_out, inconsistent=inconsistent, question=question, ours=ours)
         for name, text in (*texts.items(), ("source", source)):
-            _kind(name, text, SOURCES if name == "source" else str, "a string")
+            checked_kind(name, text, SOURCES if name == "source" else str, "a string")
         limits = None if report is None else agreement(report)
-        method, converged = (None if v is None else _real(name, v) for name, v in
+        method, converged = (None if v is None else checked_real(name, v) for name, v in
                              (("method", method), ("converged", converged)))
         explained, model_explained = (_explanation(name, pair) for name, pair in
                                       (("explained", explained),
                                        ("model_explained", model_explained)))
-        _kind("about_method", about_method, bool, "True or False")
-        applies = self.report_case if applies is None else _kind(
+        checked_kind("about_method", about_method, bool, "True or False")
+        applies = self.report_case if applies is None else checked_kind(
             "applies", applies, bool, "True, False or None")
         verdicts, causes = _verdicts(limits, method, converged, applies, given, inconsistent,
                                      about_method, explained, model_explained, ruled_out,
@@ -469,9 +469,9 @@ def _explanation(name: str, pair: Any) -> tuple[float, str] | None:
     """None, or a (value, cause) pair: a number and a string."""
     if pair is None:
         return None
-    _kind(name, pair, tuple, "a pair (value, cause)", test=lambda p: len(p) == 2)
-    return (_real(name, pair[0], "its value"),
-            _kind(name, pair[1], str, "(value, cause as a string)"))
+    checked_kind(name, pair, tuple, "a pair (value, cause)", test=lambda p: len(p) == 2)
+    return (checked_real(name, pair[0], "its value"),
+            checked_kind(name, pair[1], str, "(value, cause as a string)"))
 
 
 # How a chapter prints numbers and shows and saves its figures.
@@ -481,10 +481,10 @@ def printed(value: float, spec: str, below: float, unit: str = "") -> str:
     Round-off differs between CPUs and stored outputs are compared as text: a
     quantity that is zero up to rounding is printed as a bound, never as digits.
     """
-    value = _real("value", value)
-    spec = _kind("spec", spec, str, "a format spec for a number, such as '.2f'")
-    unit = _kind("unit", unit, str, "a string")
-    below = _real("below", below, unit, above=0.0)
+    value = checked_real("value", value)
+    spec = checked_kind("spec", spec, str, "a format spec for a number, such as '.2f'")
+    unit = checked_kind("unit", unit, str, "a string")
+    below = checked_real("below", below, unit, above=0.0)
     try:
         text = f"< {below:g}" if abs(value) < below else format(value, spec)
     except ValueError:
@@ -495,9 +495,9 @@ def printed(value: float, spec: str, below: float, unit: str = "") -> str:
 
 def save_figure(fig: plt.Figure, name: str) -> None:
     """Save ``fig`` as ``<BUILD>/figures/<name>.png``."""
-    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
-    name = _kind("name", name, _FILE_NAME, "a file name of letters, digits, '_', '-' and '.' "
-                 "(no '/' or leading '.')")
+    checked_kind("fig", fig, plt.Figure, "a matplotlib Figure")
+    name = checked_kind("name", name, _FILE_NAME, "a file name of letters, digits, '_', '-' and "
+                        "'.' (no '/' or leading '.')")
     path = BUILD / "figures" / f"{name}.png"
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
@@ -508,7 +508,7 @@ def describe_figure(fig: plt.Figure) -> str:
 
     A notebook shows this as the figure's plain text and the report as its alt text.
     """
-    _kind("fig", fig, plt.Figure, "a matplotlib Figure")
+    checked_kind("fig", fig, plt.Figure, "a matplotlib Figure")
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     if not titles:
         titles = [f"{ax.get_ylabel()} against {ax.get_xlabel()}" for ax in fig.axes
@@ -546,7 +546,7 @@ _BLOCK_START = re.compile(r"([#>+=-]|\d+(?=[.)]))")
 #: A label the book refers to: lower-case letters, digits and '-', such as "eq-2-1".
 _LABEL = re.compile(r"[a-z][a-z0-9-]{0,99}")
 #: A cell that holds one number (right-aligned in the markdown table).
-_NUMBER_CELL = re.compile(rf"{_NUMBER}%?|1/\d+")
+_NUMBER_CELL = re.compile(rf"{NUMBER_TEXT}%?|1/\d+")
 
 
 def _markdown_text(text: str) -> str:
@@ -583,8 +583,8 @@ class Table:
                  plain_header: bool = True) -> None:
         def cells(name: str, value: Any, width: int | None = None) -> tuple[str, ...]:
             count = "cells" if width is None else f"one cell per header ({width})"
-            return tuple(_kind(name, value, list | tuple, f"a list of {count}, each a string "
-                               "without a line break", test=lambda v: (
+            return tuple(checked_kind(name, value, list | tuple, f"a list of {count}, each a "
+                                      "string without a line break", test=lambda v: (
                                    (width is None or len(v) == width) and all(
                                        isinstance(c, str) and "\n" not in c for c in v))))
 
@@ -592,12 +592,12 @@ class Table:
         if not self.headers:
             raise ValueError("headers must be a list of cells, at least one; got []")
         self.rows = tuple(cells(f"rows[{k}]", row, len(self.headers)) for k, row in
-                          enumerate(_kind("rows", rows, list | tuple, "a list of rows")))
-        self.title = _kind("title", title, str, "a string")
-        self.notes = tuple(_kind("notes", notes, list | tuple, "a list of strings",
-                                 test=lambda v: all(isinstance(n, str) for n in v)))
-        self.sep = _kind("sep", sep, str, "a string")
-        self.plain_header = _kind("plain_header", plain_header, bool, "True or False")
+                          enumerate(checked_kind("rows", rows, list | tuple, "a list of rows")))
+        self.title = checked_kind("title", title, str, "a string")
+        self.notes = tuple(checked_kind("notes", notes, list | tuple, "a list of strings",
+                                        test=lambda v: all(isinstance(n, str) for n in v)))
+        self.sep = checked_kind("sep", sep, str, "a string")
+        self.plain_header = checked_kind("plain_header", plain_header, bool, "True or False")
 
     def __repr__(self) -> str:
         lines = ([self.title] if self.title else []) + (
@@ -624,9 +624,9 @@ class Equation:
     sympy's own plain text and LaTeX, which are what a notebook shows without the book."""
 
     def __init__(self, equation: sp.Equality, label: str) -> None:
-        self.equation = _kind("equation", equation, sp.Equality, "a sympy equation (sp.Eq)")
-        self.label = _kind("label", label, _LABEL, "a label of lower-case letters, digits and "
-                           "'-', such as 'eq-2-1'")
+        self.equation = checked_kind("equation", equation, sp.Equality, "a sympy equation (sp.Eq)")
+        self.label = checked_kind("label", label, _LABEL, "a label of lower-case letters, digits "
+                                  "and '-', such as 'eq-2-1'")
 
     def __repr__(self) -> str:
         return sp.pretty(self.equation)
