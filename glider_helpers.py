@@ -1832,7 +1832,7 @@ def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0
     """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s, within (0, 1e6]] x ``theta_range``
     [rad] at height ``y`` [m]: shading for the four sign pairs, dV/dt = 0 solid,
     dtheta/dt = 0 dashed, arrows for the direction (not to scale), a star at the steady
-    glide.  Returns the Axes.
+    glide (none for a glider without one).  Returns the Axes.
     """
     ax, resolution = plt.subplots()[1] if ax is None else ax, int(resolution)
     VV, TT = np.meshgrid(np.linspace(*V_range, resolution), np.linspace(*theta_range, resolution))
@@ -1851,7 +1851,10 @@ def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0
     every = (slice(None, None, step),) * 2
     ax.quiver(VV[every], TT[every], (dV / span[0] / scale)[every],
               (dtheta / span[1] / scale)[every], angles="xy", color="0.3", width=0.003)
-    V_eq, theta_eq = equilibrium(glider, y)
+    try:  # the star only marks the steady glide: a glider without one still has a field
+        V_eq, theta_eq = equilibrium(glider, y)
+    except ValueError:
+        V_eq = theta_eq = math.nan
     if V_range[0] <= V_eq <= V_range[1] and theta_range[0] <= theta_eq <= theta_range[1]:
         ax.plot([V_eq], [theta_eq], "k*", markersize=12)
     labels = ["V falls, θ falls", "V falls, θ rises", "V rises, θ falls", "V rises, θ rises"]

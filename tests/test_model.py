@@ -4,6 +4,7 @@ import dataclasses
 import math
 import sys
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import scipy.optimize
@@ -190,6 +191,10 @@ def test_thrust_that_no_glide_can_balance_is_refused_by_name(thrust_glider):
             derived(too_much)
     with pytest.raises(ValueError, match=r"T must be in \[0, 1e\+12\] N"):
         thrust_glider(T=-1.0)
+    # Its direction field is drawn all the same: only the steady glide's star is missing.
+    ax = gh.plot_direction_field(too_much)
+    assert ax.collections and not [line for line in ax.lines if line.get_marker() == "*"]
+    plt.close(ax.figure)
 
 
 SCALE_HEIGHT = gh.Parameter("H", "H", "m", 1.0, 1e6, 8500.0, "scale height of the air")
