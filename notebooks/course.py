@@ -143,7 +143,9 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
     ``slips`` (what went wrong: the wrong answer it gives [unit], computed by the chapter);
     an answer right to one figure fewer than asked, to keep the figures through the steps;
     any other, ``hint``, which points at the step, never at the answer's formula.  A right
-    answer is shown with the model's value and ``why``, the one line the exercise was for.
+    answer is shown with the model's value and ``why``, the one line the exercise was for;
+    one typed with fewer figures but within the tolerance (-0.66 for -0.661: a float keeps no
+    trailing zero, so it may have been -0.660) is right, and told how it was read.
     ``digits`` in 1..6; ``expected`` must not be 0 (the figures of 0 are undefined).
     ``undefined``: why this run's case has no answer (a flight with no crests to measure,
     say); the check then says so, and ``expected`` is not read.
