@@ -198,8 +198,13 @@ def check(exercise: str, answer: Any, expected: float | None, unit: str = "", *,
                  and off <= last_figure(expected, n) * (1 + 1e-9)), default=None)
     if given and (slip is None or off <= abs(value - slip_value)):
         plural = "s" if given > 1 else ""
+        # A float keeps no trailing zero: the answer may have been typed with the figures asked.
+        padded = figures(value, digits)
+        typed = (f" (if you typed {padded}, which a Python number keeps as {value:.6g}, its "
+                 "last figure is off: carry every figure through the steps)"
+                 if padded != f"{value:.6g}" else "")
         print(f"Exercise {exercise}: right to {given} significant figure{plural} -- give "
-              f"{digits}, as the question asks.")
+              f"{digits}, as the question asks{typed}.")
     elif slip:
         print(f"Exercise {exercise}: not yet -- check {slip}.")
     elif digits > 2 and off <= last_figure(expected, digits - 1):

@@ -76,17 +76,17 @@ def test_an_exercise_checked_against_zero_or_too_loosely_is_refused():
 
 
 @pytest.mark.parametrize(("answer", "expected", "digits", "said"), [
-    (8.6, 8.575, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (21, 20.6, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (0.7, 0.6512, 3, "right to 1 significant figure -- give 3, as the question asks."),
+    (8.6, 8.575, 3, "right to 2 significant figures -- give 3, as the question asks"),
+    (21, 20.6, 3, "right to 2 significant figures -- give 3, as the question asks"),
+    (0.7, 0.6512, 3, "right to 1 significant figure -- give 3, as the question asks"),
     # A whole number's trailing zeros may hold the place or count: told the most figures it
     # is right to (1400: 2, 20 for 20.19: 2, 100 for 104.2: 2, 30 for 25.8: 1).
-    (1400, 1373.4, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (20, 20.19, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (100, 104.2, 3, "right to 2 significant figures -- give 3, as the question asks."),
-    (30, 25.8, 3, "right to 1 significant figure -- give 3, as the question asks."),
+    (1400, 1373.4, 3, "right to 2 significant figures -- give 3, as the question asks"),
+    (20, 20.19, 3, "right to 2 significant figures -- give 3, as the question asks"),
+    (100, 104.2, 3, "right to 2 significant figures -- give 3, as the question asks"),
+    (30, 25.8, 3, "right to 1 significant figure -- give 3, as the question asks"),
     (1200, 1373.4, 3, "not yet -- rethink the method."),
-    (45.1, 45.1304, 5, "right to 3 significant figures -- give 5, as the question asks."),
+    (45.1, 45.1304, 5, "right to 3 significant figures -- give 5, as the question asks"),
     (8.58, 8.575, 3, "right (8.58 m; the model's value is 8.5750 m)."),
     (8.57, 8.575, 3, "right (8.57 m; the model's value is 8.5750 m)."),  # a unit: a step rounded
     # A float keeps no trailing zero: 0.21 may have been typed 0.210, and is right, said so.
@@ -431,3 +431,11 @@ def test_the_forensic_sections_open_folded_in_jupyterlab_and_keep_it_through_a_r
     run.normalize(tmp_path / "n.ipynb")  # what make notebooks does to every stored chapter
     assert nbformat.read(tmp_path / "n.ipynb", as_version=4).cells[0].metadata == {
         "jp-MarkdownHeadingCollapsed": True}
+
+
+def test_a_float_cannot_tell_a_typed_zero_so_the_check_says_both_readings(capsys):
+    # -0.660 typed for -0.6625 is wrong at 3 figures, but the float is -0.66, right to 2.
+    said = checked(capsys, "9.8", -0.660, -0.6625, "rad")
+    assert said == ("Exercise 9.8: right to 2 significant figures -- give 3, as the question "
+                    "asks (if you typed -0.660, which a Python number keeps as -0.66, its last "
+                    "figure is off: carry every figure through the steps).\n")
