@@ -20,6 +20,7 @@ import json
 import math
 import os
 import re
+import textwrap
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -293,11 +294,12 @@ def this_run(parameters: dict, report_parameters: dict, *, glider: Any = None) -
     which values differ and what that means for the prose (written for the report's case)."""
     differences = run_differences(parameters, report_parameters, glider=glider)
     if not differences:
-        return ("This run is the report's case (its glider and values): the prose and the "
-                "reproduction table are about it.")
-    return ("This run is NOT the report's case: " + "; ".join(differences) + ". The prose was "
-            "written for the report's case: where it gives a number, the cells print this run's, "
-            "and the reproduction table's verdicts are n/a.")
+        return "This run is the report's case: the prose and the reproduction table are about it."
+    # Wrapped to the width of a page's output (no sideways scrolling in the book).
+    return textwrap.fill(
+        "This run is NOT the report's case: " + "; ".join(differences) + ". The prose was "
+        "written for the report's case: where it gives a number, the cells print this run's, "
+        "and the reproduction table's verdicts are n/a.", width=88)
 
 
 class Ledger:

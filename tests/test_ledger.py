@@ -260,8 +260,10 @@ def test_a_run_says_first_whether_it_is_the_reports_case_and_what_differs():
     same = rp.this_run({"V0": 30.0}, {"V0": 30.0}, glider=gh.Glider())
     assert same.startswith("This run is the report's case")
     heavier = rp.this_run({"V0": 20.0}, {"V0": 30.0}, glider=gh.Glider(m=500.0))
-    assert heavier.startswith("This run is NOT the report's case: m = 500 kg, the report's 390; "
-                              "V0 = 20, the report's 30. The prose was written for the report's")
+    assert " ".join(heavier.split()).startswith(
+        "This run is NOT the report's case: m = 500 kg, the report's 390; V0 = 20, the report's "
+        "30. The prose was written for the report's")
+    assert max(len(line) for line in heavier.splitlines()) <= 88  # a page's output width
     assert rp.run_differences({}, {}, glider=gh.Glider(CD=0.155)) == [
         "CD = 0.155 kg/m, the report's 0.04"]
     assert rp.Ledger("t", {"V0": 20.0}, {"V0": 30.0}).report_case is False
