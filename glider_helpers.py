@@ -267,8 +267,8 @@ def _derive(rates: Callable[..., tuple], table: tuple[Parameter, ...],
                          "eigenvalues are functions of the height y alone (air, wind or terrain "
                          "that changes along the track is not a model of this kind)")
     at_defaults = {parameters[p.symbol]: p.default for p in table} | {x: 0, y: 0}
-    V_eq, theta_eq = _steady_glide(rhs, V, theta, at_defaults, near)
     jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
+    V_eq, theta_eq = _steady_glide(rhs, jacobian, V, theta, at_defaults, near)
     jacobian_eq = sp.ImmutableMatrix(sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq})))
     return SymbolicModel(table, (V, theta, x, y), tuple(parameters.values()), rhs, theta_eq,
                          V_eq, jacobian, jacobian_eq)
@@ -338,7 +338,8 @@ def _keep_model(key: str, model: SymbolicModel) -> None:
             partial.unlink(missing_ok=True)
 
 
-def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol, at_defaults: dict,
+def _steady_glide(rhs: sp.Matrix, jacobian: sp.Matrix, V: sp.Symbol, theta: sp.Symbol,
+                  at_defaults: dict,
                   near: tuple[float, float] | None = None) -> tuple[sp.Expr, sp.Expr]:
     """Where dV/dt = dtheta/dt = 0, by elimination rather than a recipe for these equations:
     with w = V**2, s = sin(theta), c = cos(theta) and s**2 + c**2 = 1 the rates' numerators
@@ -356,8 +357,7 @@ def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol, at_defaults: d
     except NotImplementedError:
         roots = []
     rates = sp.lambdify((V, theta), [rate.subs(at_defaults) for rate in rhs[:2]], "mpmath")
-    jacobian = sp.lambdify((V, theta), rhs[:2, 0].jacobian([V, theta]).subs(at_defaults),
-                           "mpmath")
+    at_glide = sp.lambdify((V, theta), jacobian.subs(at_defaults), "mpmath")
     glides = []  # (V, theta, eigenvalues, root) at the defaults
     for root in roots:
         w_value, s_value, c_value = (complex(root[u].subs(at_defaults)) for u in (w, s, c))
@@ -371,7 +371,7 @@ def _steady_glide(rhs: sp.Matrix, V: sp.Symbol, theta: sp.Symbol, at_defaults: d
         if any(abs(V_value - g[0]) <= 1e-9 * V_value and abs(theta_value - g[1]) <= 1e-9
                for g in glides):
             continue  # the same glide written another way
-        matrix = np.array(jacobian(V_value, theta_value).tolist(), dtype=complex)
+        matrix = np.array(at_glide(V_value, theta_value).tolist(), dtype=complex)
         glides.append((V_value, theta_value, np.linalg.eigvals(matrix), root))
 
     def named(glide: tuple) -> str:
