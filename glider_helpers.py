@@ -44,14 +44,15 @@ from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
     "LABELS", "MODEL", "NUMBER_TEXT", "PARAMETERS", "RHO_SEA_LEVEL", "DragPolar", "Flight",
-    "Glider", "Parameter", "Sailplane", "amplification_factor", "checked_kind", "checked_real",
-    "damping_ratio", "derive_model", "describe_glide", "describe_value",
-    "eigenvalues", "equilibrium", "euler_step", "fit_damped_oscillation", "frozen_equation",
-    "glider_class", "halve_until", "jacobian", "lumped", "mark_vertical_exaggeration",
-    "max_errors", "observed_order", "oscillation_period", "phugoid_period",
-    "plot_direction_field", "plot_phase", "plot_stability_region", "plot_time_series",
-    "plot_trajectory", "reference", "report_rates", "rhs", "rk4_step", "simulate", "slope",
-    "stability_limit", "stall_speed", "touchdown", "unattended", "velocity_peaks", "wrap_angle",
+    "Glider", "Parameter", "Sailplane", "amplification_factor", "centre_of_swing",
+    "checked_kind", "checked_real", "damping_ratio", "derive_model", "describe_glide",
+    "describe_value", "eigenvalues", "equilibrium", "euler_step", "first_swing",
+    "fit_damped_oscillation", "frozen_equation", "glider_class", "halve_until",
+    "height_about_descent", "jacobian", "lumped", "mark_vertical_exaggeration", "max_errors",
+    "observed_order", "oscillation_period", "phugoid_period", "plot_direction_field", "plot_phase",
+    "plot_stability_region", "plot_time_series", "plot_trajectory", "reference", "report_rates",
+    "rhs", "rk4_step", "simulate", "slope", "stability_limit", "stall_speed", "touchdown",
+    "turning_points", "unattended", "velocity_peaks", "wrap_angle",
 ]
 
 
@@ -1324,11 +1325,12 @@ def amplification_factor(method: str, z: Any) -> Any:
 
 
 def _decaying(name: str, value: Any) -> complex:
-    """A complex eigenvalue [1/s] of a decaying mode: Re < 0, |lam| in [1e-100, 1e100]."""
+    """A complex eigenvalue [1/s] of a mode that does not grow: Re <= 0, |lam| in
+    [1e-100, 1e100]."""
     lam = _complex_numbers(name, value, math.inf, "a complex eigenvalue [1/s]")
-    if not (np.ndim(lam) == 0 and lam.real < 0 and 1e-100 <= abs(lam) <= 1e100):
-        raise ValueError(f"{name} must have a negative real part (a decaying mode) and |{name}| "
-                         f"in [1e-100, 1e100] 1/s; got {describe_value(value)}")
+    if not (np.ndim(lam) == 0 and lam.real <= 0 and 1e-100 <= abs(lam) <= 1e100):
+        raise ValueError(f"{name} must have a real part <= 0 (a decaying or neutral mode) and "
+                         f"|{name}| in [1e-100, 1e100] 1/s; got {describe_value(value)}")
     return complex(lam)
 
 
@@ -1337,11 +1339,13 @@ def stability_limit(method: str, lam: complex) -> float:
     """The largest step [s] for which ``method`` is stable on du/dt = lambda u: every step up
     to it keeps ``abs(amplification_factor(method, dt * lambda)) <= 1``.
 
-    ``lam`` [1/s] must have a negative real part (a decaying mode).  Euler's limit is
-    ``-2 Re(lambda) / abs(lambda)**2``; RK4's is found on the ray dt * lambda, dt > 0.
+    ``lam`` [1/s] must have a real part <= 0 (a decaying mode, or a neutral one: a glider
+    without drag).  Euler's limit is ``-2 Re(lambda) / abs(lambda)**2`` -- 0 for a neutral
+    mode, which Euler amplifies at every step; RK4's is found on the ray dt * lambda, dt > 0
+    (for a neutral mode, 2 sqrt(2) / abs(lambda)).
     """
     if method == "euler":
-        return -2.0 * lam.real / abs(lam) ** 2
+        return max(0.0, -2.0 * lam.real / abs(lam) ** 2)  # 0.0, not -0.0, for a neutral mode
     from scipy.optimize import brentq
 
     # Found on the ray z = r u, u = lam / |lam|, in the plane of z = dt lam (so the search's
@@ -1481,6 +1485,89 @@ def oscillation_period(flight: Flight, refine: bool = True) -> float:
             f"flight must have at least two speed peaks to time a period; it has "
             f"{peaks.t.size} (fly longer, or start away from the equilibrium)")
     return float((peaks.t[-1] - peaks.t[0]) / (peaks.t.size - 1))
+
+
+def turning_points(values: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The indices of the successive maxima, and of the minima, of a sampled curve ``values``
+    (1-D): the samples where its slope changes sign, from rising to falling (a maximum) or from
+    falling to rising (a minimum).  The curve's ends are neither."""
+    values = _reals("values", values)
+    slope = np.sign(np.diff(np.atleast_1d(values)))
+    turns = np.flatnonzero(slope[1:] != slope[:-1]) + 1
+    return turns[slope[turns - 1] > 0], turns[slope[turns - 1] < 0]
+
+
+@accepts(flight=_single, t=optional(numbers_or_array("s")))
+def height_about_descent(flight: Flight, t: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """The vertical swing of a single flight with the glide taken out: times [s] and the
+    height [m] relative to the steady descent from the start, ``y - V_eq sin(theta_eq) t``
+    (:func:`equilibrium` of the flight's glider).
+
+    Read on the flight's own samples, or at the times ``t`` [s] on a converged flight's dense
+    output (:func:`reference`), so that two flights can be read on one grid.
+    """
+    V_eq, theta_eq = equilibrium(flight.glider)
+    if t is None:
+        times, y = np.asarray(flight.t), np.asarray(flight.y)
+    elif flight.dense is None:
+        raise ValueError("t needs a flight with dense output (gh.reference); a fixed-step "
+                         "flight is read on its own samples (t=None)")
+    else:
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        y = flight.dense(times)[3]
+    return times, y - V_eq * np.sin(theta_eq) * times
+
+
+@accepts(flight=_single, t=optional(numbers_or_array("s")))
+def first_swing(flight: Flight, t: Any = None) -> float | None:
+    """Half the first peak-to-trough swing [m] of the height about the steady descent
+    (:func:`height_about_descent`): from its first maximum to the first minimum after it.
+
+    One reading of the "amplitude of the vertical oscillation" (the report does not say how it
+    measures it).  ``t`` [s] reads a converged flight on those times.  None when the height
+    has no maximum followed by a minimum (a flight started on the steady glide).
+    """
+    _, relative = height_about_descent(flight, t)
+    maxima, minima = turning_points(relative)
+    troughs = minima[minima > maxima[0]] if maxima.size else minima[:0]
+    if not troughs.size:
+        return None
+    return float(0.5 * (relative[maxima[0]] - relative[troughs[0]]))
+
+
+class SwingCentre(NamedTuple):
+    """The centre of a swing: the ``fit`` (:class:`DampedOscillation`; None when there is none,
+    and ``why`` says why) and the window's plain ``mean`` [unit of the samples]."""
+
+    fit: DampedOscillation | None
+    mean: float
+    why: str = ""
+
+
+@accepts(t=numbers_or_array("s"), values=numbers_or_array(""), glider=GLIDER,
+         periods=number("periods", above=0.0, at_most=1e6))
+def centre_of_swing(t: Any, values: Any, glider: Any, periods: float = 3.0) -> SwingCentre:
+    """The value a decaying swing centres on, over its last ``periods`` phugoid periods.
+
+    A damped oscillation (:func:`fit_damped_oscillation`, started from the glider's phugoid
+    eigenvalue) is fitted to the samples ``values`` at times ``t`` [s] with
+    ``t >= t[-1] - periods * phugoid_period(glider)``; the window's plain mean is returned
+    beside it, pulled towards the larger earlier half-swings.  No fit (None, with the reason)
+    when the samples span less than the window, or when the window no longer swings (its
+    spread is round-off, below 1e-9 of its value).
+    """
+    t, values = np.atleast_1d(t), np.atleast_1d(values)
+    span = periods * phugoid_period(glider)  # s
+    window = t >= t[-1] - span
+    mean = float(values[window].mean())
+    if t[-1] - t[0] < span:
+        return SwingCentre(None, mean, f"the samples span {t[-1] - t[0]:.3g} s, less than "
+                           f"{periods:g} phugoid periods ({span:.3g} s)")
+    if np.ptp(values[window]) <= 1e-9 * max(1.0, abs(mean)):
+        return SwingCentre(None, mean, "no swing is left in the window: its spread is below "
+                           "1e-9 of its value")
+    return SwingCentre(fit_damped_oscillation(t[window], values[window],
+                                              eigenvalues(glider)[0]), mean)
 
 
 @accepts(coarse=number(), medium=number(), fine=number(), ratio=number("", above=1.0))
@@ -1822,14 +1909,14 @@ def plot_phase(flight: Flight, ax: plt.Axes | None = None, wrap: bool = True,
     return ax
 
 
-@accepts(glider=GLIDER, V_range=numbers_or_array("m/s", positive=True, pair=True, limit=1e6),
+@accepts(glider=GLIDER, V_range=numbers_or_array("m/s", positive=True, pair=True, limit=1e12),
          theta_range=numbers_or_array("rad", pair=True, limit=1e9), ax=AXES,
          resolution=number("points", at_least=2, at_most=2000, whole=True), y=number("m"))
 def plot_direction_field(glider: Any, V_range: tuple[float, float] = (10.0, 40.0),
                          theta_range: tuple[float, float] = (-math.pi / 4, math.pi / 4),
                          ax: plt.Axes | None = None, resolution: int = 200,
                          y: float = 0.0) -> plt.Axes:
-    """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s, within (0, 1e6]] x ``theta_range``
+    """Signs of dV/dt and dtheta/dt over ``V_range`` [m/s, within (0, 1e12]] x ``theta_range``
     [rad] at height ``y`` [m]: shading for the four sign pairs, dV/dt = 0 solid,
     dtheta/dt = 0 dashed, arrows for the direction (not to scale), a star at the steady
     glide (none for a glider without one).  Returns the Axes.

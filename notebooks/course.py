@@ -18,7 +18,7 @@ from typing import Any
 from glider_helpers import checked_kind, checked_real, describe_value, unattended
 
 __all__ = ["DIGITS", "PRECISION_RULE", "UNIT_SLIPS", "USUAL_SLIPS", "check", "explore",
-           "factor_slips", "figures", "last_figure"]
+           "factor_slips", "figures", "last_figure", "sliders_shown"]
 
 #: Set (to anything but "" or "0") by ``make sweep``: an unattended explorer then also draws
 #: at each slider's two ends (the other sliders at their defaults), so that a slider range
@@ -30,10 +30,22 @@ ANSWERS_ENV = "GLIDER_SHOW_ANSWERS"
 #: How that line begins, for the book to find it.
 MODEL_ANSWER = "The model's answer:"
 
+#: Set by a Jupyter server (JupyterLab, Notebook) in the kernels it starts; papermill, nbclient
+#: and nbval start theirs without one.
+SERVER_SESSION_ENV = "JPY_SESSION_NAME"
+
+
+def sliders_shown() -> bool:
+    """Whether an explorer gets sliders: in a kernel a Jupyter server started, unless the run
+    is unattended.  Elsewhere -- papermill, nbclient, nbval, even without ``GLIDER_BATCH`` --
+    it draws once: nbclient can deadlock on widget messages (jupyter/nbclient#312), and a
+    plain ``papermill`` run of a chapter would wait for ever at its first explorer."""
+    return not unattended() and os.environ.get(SERVER_SESSION_ENV, "") != ""
+
+
 def explore(function: Callable[..., None], **controls: Any) -> None:
-    """An ``ipywidgets.interact`` explorer, or, in unattended runs (``GLIDER_BATCH``
-    set), one call of ``function`` with its defaults: nbclient can deadlock on
-    widget messages (jupyter/nbclient#312).  ``controls`` go to ``interact``.
+    """An ``ipywidgets.interact`` explorer in JupyterLab; elsewhere (:func:`sliders_shown`)
+    one call of ``function`` with its defaults.  ``controls`` go to ``interact``.
     """
     checked_kind("function", function, Callable, "a function that draws")
     for name, control in controls.items():
@@ -45,7 +57,7 @@ def explore(function: Callable[..., None], **controls: Any) -> None:
     except TypeError:
         raise ValueError("function must give every argument a default (the figure drawn before "
                          "the sliders move)") from None
-    if unattended():
+    if not sliders_shown():
         function()
         if os.environ.get(ENDS_ENV, "") not in ("", "0"):
             for name, (low, high, *_) in controls.items():

@@ -377,6 +377,17 @@ def flight_ok(public, r, F, raw):
     if public == "oscillation_period":
         p = gh.velocity_peaks(F)
         return close(r, (p.t[-1] - p.t[0]) / (p.t.size - 1), 1e-12)
+    if public in ("first_swing", "height_about_descent"):
+        V_eq, theta_eq = gh.equilibrium(F.glider)
+        h = np.asarray(F.y, float) - V_eq * np.sin(theta_eq) * t
+        if public == "height_about_descent":
+            return np.array_equal(r[0], t) and np.allclose(r[1], h, rtol=1e-12, atol=1e-9)
+        up = [k for k in range(1, len(h) - 1) if h[k] > h[k - 1] and h[k] >= h[k + 1]]
+        down = [k for k in range(1, len(h) - 1) if h[k] < h[k - 1] and h[k] <= h[k + 1]
+                and up and k > up[0]]
+        if not (up and down):
+            return r is None
+        return close(r, 0.5 * (h[up[0]] - h[down[0]]), 1e-9, 1e-9)
     if public == "touchdown":
         y = np.asarray(F.y, float) + 50.0
         k = int(np.argmax(y <= 0))

@@ -117,3 +117,43 @@ def test_a_figure_is_described_by_its_titles_with_their_numbers():
     plt.close("all")
     with pytest.raises(ValueError, match="fig must be a matplotlib Figure"):
         rp.describe_figure("Figure 1")
+
+
+def test_turning_points_of_a_sampled_sine():
+    t = np.linspace(0.0, 4 * math.pi, 4001)
+    maxima, minima = gh.turning_points(np.sin(t))
+    assert t[maxima] == pytest.approx([math.pi / 2, 5 * math.pi / 2], abs=4e-3)
+    assert t[minima] == pytest.approx([3 * math.pi / 2, 7 * math.pi / 2], abs=4e-3)
+    assert [k.size for k in gh.turning_points(t)] == [0, 0]  # a monotone curve has none
+
+
+def test_first_swing_against_an_independent_reading(glider):
+    """The height about the steady descent, read with scipy's peak finder on the dense output."""
+    from scipy.signal import find_peaks
+
+    flight = gh.reference(glider, 30.0, -0.1, 200.0)
+    t = np.arange(0.0, 200.0, 1 / 64)
+    V_eq, theta_eq = gh.equilibrium(glider)
+    relative = flight.dense(t)[3] - V_eq * math.sin(theta_eq) * t
+    peak = find_peaks(relative)[0][0]
+    trough = find_peaks(-relative[peak:])[0][0] + peak
+    assert gh.first_swing(flight, t) == pytest.approx(0.5 * (relative[peak] - relative[trough]),
+                                                      rel=1e-12)
+    assert gh.height_about_descent(flight, t)[1] == pytest.approx(relative, abs=1e-9)
+    # On the steady glide there is no swing to read.
+    assert gh.first_swing(gh.simulate(glider, V_eq, theta_eq, 50.0, 0.5, "rk4")) is None
+    with pytest.raises(ValueError, match="dense output"):
+        gh.first_swing(gh.simulate(glider, 30.0, -0.1, 10.0, 0.5), t)
+
+
+def test_centre_of_swing_is_the_fitted_centre_not_the_window_mean(glider):
+    period = gh.phugoid_period(glider)
+    lam = gh.eigenvalues(glider)[0]
+    t = np.linspace(0.0, 10 * period, 4001)
+    values = 7.0 + 3.0 * np.exp(lam.real * t) * np.cos(lam.imag * t + 0.4)
+    centre = gh.centre_of_swing(t, values, glider)
+    assert centre.fit.centre == pytest.approx(7.0, abs=1e-9)
+    window = t >= t[-1] - 3 * period
+    assert centre.mean == pytest.approx(values[window].mean(), rel=1e-15)
+    assert centre.mean != pytest.approx(7.0, abs=1e-3)  # the decay biases the plain mean
+    assert gh.centre_of_swing(t, np.full_like(t, 2.0), glider).fit is None

@@ -10,6 +10,7 @@ import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from unittest import mock
 
 import nbcheck
 import nbformat
@@ -339,3 +340,38 @@ def test_a_check_without_an_answer_for_this_case_says_so(capsys):
     assert "right" not in out and "not yet" not in out
     with pytest.raises(ValueError, match="expected must be a number"):  # no reason given
         course.check("3.2", 700.0, None, "m")
+
+
+def test_explorers_get_sliders_only_in_a_kernel_a_jupyter_server_started(monkeypatch):
+    """Papermill started without GLIDER_BATCH must not wait for ever at an explorer
+    (nbclient deadlocks on widget messages): outside a server's kernel it draws once."""
+    import course
+
+    monkeypatch.delenv("GLIDER_BATCH", raising=False)
+    monkeypatch.delenv(course.SERVER_SESSION_ENV, raising=False)
+    assert not course.sliders_shown()
+    drawn = []
+    course.explore(lambda a=1.0: drawn.append(a), a=(0.5, 3.0))
+    assert drawn == [1.0]
+    monkeypatch.setenv(course.SERVER_SESSION_ENV, "notebooks/03_simulation.ipynb")
+    assert course.sliders_shown()
+    monkeypatch.setenv("GLIDER_BATCH", "1")
+    assert not course.sliders_shown()
+
+
+def test_a_plain_papermill_run_passes_every_explorer(tmp_path):
+    """An explorer run by papermill as a user would, with no GLIDER_BATCH, draws once (a
+    chapter's explorer with sliders waited for ever for a widget frontend)."""
+    import papermill
+
+    env = {k: v for k, v in os.environ.items() if k not in ("GLIDER_BATCH", "JPY_SESSION_NAME")}
+    notebook = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import course\ncourse.explore(lambda a=1.0: print('drawn', a), a=(0.5, 3.0))")])
+    source = tmp_path / "explorer.ipynb"
+    nbformat.write(notebook, source)
+    with mock.patch.dict(os.environ, env, clear=True):
+        papermill.execute_notebook(str(source), str(tmp_path / "out.ipynb"), kernel_name="glider",
+                                   cwd=str(ROOT / "notebooks"), progress_bar=False,
+                                   execution_timeout=60)
+    out = nbformat.read(tmp_path / "out.ipynb", as_version=4)
+    assert any("drawn 1.0" in output.get("text", "") for output in out.cells[0].outputs)

@@ -52,8 +52,20 @@ def test_beyond_euler_s_limit_a_small_disturbance_grows(glider):
 
 
 def test_a_growing_mode_has_no_stability_limit():
-    with pytest.raises(ValueError, match="lam must have a negative real part"):
+    with pytest.raises(ValueError, match=r"lam must have a real part <= 0"):
         gh.stability_limit("euler", 0.01 + 0.3j)
+
+
+def test_a_neutral_mode_euler_never_holds_and_rk4_holds_to_2_sqrt_2():
+    """A glider without drag: its phugoid neither decays nor grows (Re lambda = 0)."""
+    lam = gh.eigenvalues(gh.Glider(CD=0.0))[0]
+    assert lam.real == 0.0
+    assert gh.stability_limit("euler", lam) == 0.0
+    assert abs(gh.amplification_factor("euler", 1e-6 * lam)) > 1.0  # any step grows it
+    limit = gh.stability_limit("rk4", lam)
+    assert limit * abs(lam) == pytest.approx(2 * math.sqrt(2), rel=1e-12)
+    assert abs(gh.amplification_factor("rk4", 0.999 * limit * lam)) < 1.0
+    assert abs(gh.amplification_factor("rk4", 1.001 * limit * lam)) > 1.0
 
 
 def test_the_fit_finds_the_centre_of_a_decaying_swing_where_the_mean_does_not():
