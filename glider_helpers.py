@@ -607,8 +607,9 @@ def _guarded(f: Callable[..., Any]) -> Callable[..., Any]:
 
 
 class _Stop(NamedTuple):
-    """How a flight ended: ``steps`` taken, status ``code`` (index into STATUSES), and the
-    speed ``V`` [m/s] that left the model (arrays for a batch)."""
+    """How a flight ended: ``steps`` taken, status ``code`` (index into STATUSES; 3, within
+    :func:`simulate` only, for a flight that came down to its ground), and the speed ``V``
+    [m/s] that left the model (arrays for a batch)."""
 
     steps: Any
     code: Any
@@ -616,28 +617,36 @@ class _Stop(NamedTuple):
 
 
 def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: float, n: int,
-         every: int) -> tuple[np.ndarray, np.ndarray, _Stop]:
+         every: int, ground: float = -math.inf) -> tuple[np.ndarray, np.ndarray, _Stop]:
     """Up to ``n`` steps of one flight from ``state``: take a step, check it, keep it.
 
     Keeps every ``every``-th state and the last; a step that leaves the model ends the flight
-    at the last valid state.  Returns the kept step numbers, the kept states ((kept, 4)) and
-    the :class:`_Stop`.
+    at the last valid state; a step that comes down to ``ground`` [m] ends it where it
+    touches (linear within the step: Euler's own path between its steps), status code 3.
+    Returns the kept step numbers (the touchdown's a fraction of a step), the kept states
+    ((kept, 4)) and the :class:`_Stop`.
     """
     kept = array.array("d", state)  # raw doubles: a quarter of the memory of a tuple per step
-    stop = _Stop(n, 0, 0.0)
+    stop, end = _Stop(n, 0, 0.0), float(n)
     for i in range(1, n + 1):
         try:
             new = step(f, state, dt)
             _inside(new[0], new[1])
         except _LeftModel as left:
-            stop = _Stop(i - 1, left.code, left.V)
+            stop, end = _Stop(i - 1, left.code, left.V), i - 1.0
+            break
+        if new[3] <= ground:
+            share = (state[3] - ground) / (state[3] - new[3])  # of the step, in (0, 1]
+            state = (*(a + share * (b - a) for a, b in zip(state[:3], new[:3], strict=True)),
+                     ground)
+            stop, end = _Stop(i, 3, 0.0), i - 1 + share
             break
         state = new
         if i % every == 0:
             kept.extend(state)
     steps = np.arange(len(kept) // 4) * every
-    if steps[-1] != stop.steps:
-        steps = np.append(steps, stop.steps)
+    if steps[-1] != end:
+        steps = np.append(steps, end)
         kept.extend(state)
     return steps, np.frombuffer(kept).reshape(-1, 4), stop
 
@@ -655,9 +664,10 @@ ANGLE_LIMIT = 1e9
          theta0=numbers_or_array("rad", limit=ANGLE_LIMIT), t_end=T_END, dt=number("s", above=0.0),
          method=one_of(*METHODS), x0=numbers_or_array("m"), y0=numbers_or_array("m"),
          sample_every=optional(number("steps", at_least=1, at_most=MAX_FLIGHT_STEPS,
-                                      whole=True)))
+                                      whole=True)), ground=optional(number("m")))
 def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method: str = "euler",
-             x0: Any = 0.0, y0: Any = 0.0, *, sample_every: int | None = 1) -> Flight:
+             x0: Any = 0.0, y0: Any = 0.0, *, sample_every: int | None = 1,
+             ground: float | None = None) -> Flight:
     """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
 
     Euler is the report's Appendix C (``n = round(t_end/dt)`` steps).  A flight whose next step
@@ -666,9 +676,17 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     start -- ``V0`` [m/s, > 0], ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a
     batch, each member bit for bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt``
     [s] in (0, t_end]; ``sample_every=k`` keeps every k-th step and the last (None: start and
-    end).  Returns a :class:`Flight` sampled at ``t = i*dt``.
+    end).  ``ground`` [m], below ``y0``, ends a single flight where it comes down to that
+    height, as :func:`reference` does (status ``"ok"``, the last sample the touchdown, linear
+    within the step that crossed it: Euler's own path between its steps, RK4's to O(dt**2)).
+    Returns a :class:`Flight` sampled at ``t = i*dt``.
     """
     width = _batch_width(V0, theta0, x0, y0)  # before any copy: a refused batch costs nothing
+    if ground is not None and width:
+        raise ValueError("ground ends a single flight; for a batch, fly it without ground and "
+                         "take gh.touchdown(flight.member(i), ground) of each member")
+    if ground is not None and not ground < y0:
+        raise ValueError(f"ground must be below y0 = {y0:g} m; got {ground:g}")
     if width:
         return _simulate_batch(glider, (V0, theta0, x0, y0), width, t_end, dt, method,
                                sample_every)
@@ -677,12 +695,41 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     n, every = _plan(t_end, dt, 1, 64, 0, sample_every, method)
     start = (V0, theta0, x0, y0)
     f = slope(glider) if method == "euler" else _guarded(slope(glider))
-    bar = _progress(method, n, 1)
+    bar, floor = _progress(method, n, 1), -math.inf if ground is None else ground
     if bar is None:
-        steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every)
+        steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every, floor)
     else:
-        steps, rows, stop = _fly_in_parts(STEPS[method], f, start, dt, n, every, bar)
-    return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop)
+        steps, rows, stop = _fly_in_parts(STEPS[method], f, start, dt, n, every, bar, floor)
+    message = None
+    if stop.code == 3:  # came down to the ground: an ordinary end, as reference's
+        message = f"reached the ground, y = {ground:g} m, at t = {steps[-1] * dt:.6g} s"
+        stop = stop._replace(code=0)
+    flight = _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop,
+                     message=message)
+    flight.message += _beyond_limit(glider, method, dt)
+    return flight
+
+
+@functools.lru_cache(maxsize=256)
+def _stability_limit_of(glider: Any, method: str) -> float | None:
+    """The method's stability limit [s] on the glider's phugoid at its steady glide at y = 0
+    (gliders are frozen, so hashable); None where there is none to give (no steady glide,
+    or a mode that grows or does not oscillate)."""
+    try:
+        lam = eigenvalues(glider)[0]
+        return stability_limit(method, lam) if lam.imag > 0 else None
+    except ValueError:
+        return None
+
+
+def _beyond_limit(glider: Any, method: str, dt: float) -> str:
+    """What a flight's message adds when its step is beyond the method's stability limit."""
+    limit = _stability_limit_of(glider, method)
+    if limit is None or dt <= limit:
+        return ""
+    return (f"; dt = {dt:.6g} s is beyond {METHOD_NAMES[method]}'s stability limit on this "
+            f"glider's phugoid, {limit:.3g} s: each step amplifies the swing, so the flight is "
+            "the method's, not the model's")
 
 
 #: The largest start angle [rad] of a converged flight: the solver bounds theta's error by
@@ -919,8 +966,11 @@ def _simulate_batch(glider: Any, starts: tuple, width: int, t_end: float, dt: fl
                                    _progress(method, n, width))
     mask = steps[:, None] > stop.steps[None, :] if stop.code.any() else np.ma.nomask
     states = [np.ma.MaskedArray(kept[:, k], mask=mask) for k in range(4)]
-    return _flight(glider, method, start, t_end, dt, sample_every, steps * dt, states, stop,
-                   evaluations=n * EVALUATIONS_PER_STEP[method])
+    flight = _flight(glider, method, start, t_end, dt, sample_every, steps * dt, states, stop,
+                     evaluations=n * EVALUATIONS_PER_STEP[method])
+    note = _beyond_limit(glider, method, dt)
+    flight.message = [message + note for message in flight.message] if note else flight.message
+    return flight
 
 
 def _estimate(method: str, steps: float, width: int) -> float:
@@ -941,14 +991,15 @@ def _progress(method: str, steps: int, width: int) -> Any:
 
 
 def _fly_in_parts(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: float,
-                  n: int, every: int, bar: Any) -> tuple[np.ndarray, np.ndarray, _Stop]:
+                  n: int, every: int, bar: Any, ground: float = -math.inf
+                  ) -> tuple[np.ndarray, np.ndarray, _Stop]:
     """:func:`_fly` in parts of whole samples, the bar moving after each: the same states."""
     part = every * max(1, _PART_STEPS // every)
     steps, rows, done = [np.zeros(1, dtype=int)], [np.array([state])], 0
     try:
         while True:
             count = min(part, n - done)
-            part_steps, part_rows, stop = _fly(step, f, state, dt, count, every)
+            part_steps, part_rows, stop = _fly(step, f, state, dt, count, every, ground)
             steps.append(part_steps[1:] + done)
             rows.append(part_rows[1:])
             bar.update(stop.steps)

@@ -203,3 +203,47 @@ def test_euler_is_the_report_appendix_c_loop(glider):
     for k, name in enumerate(("V", "theta", "x", "y")):
         difference = np.max(np.abs(getattr(euler, name) - report[k]))
         assert difference <= 1e-12 * np.max(np.abs(report[k])), name  # round-off only
+
+
+@pytest.mark.parametrize("sample_every", [1, 7, None])
+def test_a_fixed_step_flight_ends_where_it_comes_down_to_the_ground(glider, sample_every):
+    """Euler's touchdown is on its own path: where touchdown() finds it on the whole flight."""
+    whole = gh.simulate(glider, 30.0, -0.1, 600.0, 1 / 64)
+    landed = gh.simulate(glider, 30.0, -0.1, 600.0, 1 / 64, ground=-500.0,
+                         sample_every=sample_every)
+    crossing = gh.touchdown(whole, ground=-500.0)
+    assert landed.ok and landed.message.startswith("reached the ground, y = -500 m")
+    assert landed.y[-1] == -500.0
+    assert landed.t[-1] == pytest.approx(crossing.t, rel=1e-12)
+    assert landed.x[-1] == pytest.approx(crossing.x, rel=1e-12)
+    assert landed.V[-1] == pytest.approx(crossing.V, rel=1e-12)
+    assert np.all(np.asarray(landed.y)[:-1] > -500.0)
+    assert landed.steps == math.ceil(crossing.t / (1 / 64))
+
+
+def test_rk4s_touchdown_is_the_converged_one_to_its_accuracy(glider):
+    rk4 = gh.simulate(glider, 30.0, -0.1, 600.0, 0.25, "rk4", ground=-500.0)
+    converged = gh.reference(glider, 30.0, -0.1, 600.0, ground=-500.0)
+    assert rk4.t[-1] == pytest.approx(converged.t[-1], abs=1e-3)
+    assert rk4.x[-1] == pytest.approx(converged.x[-1], abs=0.05)
+
+
+def test_ground_is_refused_above_the_start_and_for_a_batch(glider):
+    with pytest.raises(ValueError, match="ground must be below y0"):
+        gh.simulate(glider, 30.0, -0.1, 10.0, 0.5, y0=100.0, ground=100.0)
+    with pytest.raises(ValueError, match="ground ends a single flight"):
+        gh.simulate(glider, [30.0, 20.0], -0.1, 10.0, 0.5, ground=-5.0)
+    with pytest.raises(ValueError, match="ground must be"):
+        gh.simulate(glider, 30.0, -0.1, 10.0, 0.5, ground=float("nan"))
+
+
+def test_a_step_beyond_the_stability_limit_says_so_in_the_message(glider):
+    limit = gh.stability_limit("euler", gh.eigenvalues(glider)[0])
+    inside = gh.simulate(glider, 30.0, -0.1, 100.0, 0.9 * limit)
+    beyond = gh.simulate(glider, 30.0, -0.1, 100.0, 1.1 * limit)
+    huge = gh.simulate(glider, 30.0, -0.1, 1e9, 1e9)
+    assert "stability limit" not in inside.message
+    assert f"Euler's stability limit on this glider's phugoid, {limit:.3g} s" in beyond.message
+    assert "the method's, not the model's" in huge.message
+    batch = gh.simulate(glider, [30.0, 20.0], -0.1, 100.0, 1.1 * limit)
+    assert all("stability limit" in message for message in batch.message)
