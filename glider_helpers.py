@@ -27,6 +27,7 @@ import contextlib
 import dataclasses
 import functools
 import inspect
+import itertools
 import math
 import numbers
 import os
@@ -153,7 +154,10 @@ class SymbolicModel:
     ``(V, theta, x, y)``, the ``parameters`` (of ``table``), ``rhs``, the steady glide
     ``theta_eq``, ``V_eq`` (functions of the height y when the rates use it), and the
     ``jacobian`` of (dV/dt, dtheta/dt) in (V, theta), also at the steady glide
-    (``jacobian_eq``).  ``MODEL.V``, ``MODEL.C_L``: a symbol by its name.
+    (``jacobian_eq``).  ``MODEL.V``, ``MODEL.C_L``: a symbol by its name.  A model whose
+    steady glide sympy cannot solve is ``numerical``: its ``V_eq`` and ``theta_eq`` are
+    unknown functions of the parameters (a root finder finds their values for each glider, by
+    the rule of :func:`derive_model` with ``near``), its ``jacobian_eq`` the Jacobian there.
     """
 
     table: tuple[Parameter, ...]
@@ -164,6 +168,8 @@ class SymbolicModel:
     V_eq: sp.Expr
     jacobian: sp.ImmutableMatrix
     jacobian_eq: sp.ImmutableMatrix
+    numerical: bool = False
+    near: tuple[float, float] | None = None
 
     def __getattr__(self, name: str) -> sp.Symbol:
         if name.startswith("_") or "state" not in vars(self):  # pickle's probes, unpickling
@@ -226,6 +232,21 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
     C_D V**2 + K/V**2, has a slow steep dive and the glide), the only stable one (every
     eigenvalue of its Jacobian with a negative real part), or the one nearest ``near`` =
     (V [m/s], theta [rad]); several and not one stable, or none: a ValueError naming them.
+
+    Rates whose steady glide sympy cannot solve -- its solve finds no root that glides (drag
+    C_D V**2.5: it returns []), raises, or has not finished in :data:`SYMPY_SECONDS` -- give a
+    ``numerical`` model, whose ``V_eq`` and ``theta_eq`` are unknown functions of the
+    parameters that a root finder evaluates: scipy's ``root``, in ln V and theta with sympy's
+    Jacobian, from each of :data:`GLIDE_STARTS` (V three to a decade from 1e-3 to 1e6 m/s,
+    theta at five angles across (-pi/2, pi/2)).  A root counts where each rate is smaller
+    than moving V by 1e-9 of itself, or theta by 1e-9 rad, would make it; roots closer than
+    1e-6 (of V relatively, of theta in rad) are one; of the forward ones (V > 0, |theta| <
+    pi/2) the rule above chooses.  Such a root holds for one set of values only: ``equilibrium``,
+    ``jacobian``, ``eigenvalues`` and what uses them solve again at each glider's own parameters
+    and height (0.1 to 0.2 s, then kept) and choose there by the same rule (several and no
+    choice: a ValueError naming them; none: the message of a glider without a steady glide);
+    the Jacobian stays sympy's, evaluated at that root.  None at the defaults: the ValueError
+    above.  A numerical model is kept in the cache like any other.
     """
     key = _derivation_key(rates, table, near)
     model = _cached_model(key)
@@ -268,10 +289,67 @@ def _derive(rates: Callable[..., tuple], table: tuple[Parameter, ...],
                          "that changes along the track is not a model of this kind)")
     at_defaults = {parameters[p.symbol]: p.default for p in table} | {x: 0, y: 0}
     jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
-    V_eq, theta_eq = _steady_glide(rhs, jacobian, V, theta, at_defaults, near)
-    jacobian_eq = sp.ImmutableMatrix(sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq})))
-    return SymbolicModel(table, (V, theta, x, y), tuple(parameters.values()), rhs, theta_eq,
-                         V_eq, jacobian, jacobian_eq)
+    symbols = (table, (V, theta, x, y), tuple(parameters.values()), rhs)
+    try:
+        with _time_limit(SYMPY_SECONDS):
+            V_eq, theta_eq = _steady_glide(rhs, jacobian, V, theta, at_defaults, near)
+            jacobian_eq = sp.simplify(jacobian.subs({V: V_eq, theta: theta_eq}))
+    except (_NoGlide, _TooLong) as why:  # sympy cannot say: a root finder, glider by glider
+        # The steady glide is a function of the parameters (and height) that only numbers give.
+        V_eq, theta_eq = (sp.Function(name)(*symbols[2], *([y] if y in rhs.free_symbols else []))
+                          for name in ("V_eq", "theta_eq"))
+        model = SymbolicModel(*symbols, theta_eq, V_eq, jacobian, sp.ImmutableMatrix(
+            jacobian.subs({V: V_eq, theta: theta_eq})), numerical=True, near=near)
+        if math.isnan(_numerical_glide(model, 0.0, 0.0, tuple(p.default for p in table))[0]):
+            raise ValueError(f"rates must have a steady glide (V > 0, forward, the rates zero) "
+                             f"at the table's defaults; {why}, and a root finder none from "
+                             f"{GLIDE_STARTS[0].size * GLIDE_STARTS[1].size} starts (V in "
+                             f"[{GLIDE_STARTS[0][0]:g}, {GLIDE_STARTS[0][-1]:g}] m/s, theta in "
+                             "(-pi/2, pi/2))") from None
+        return model
+    return SymbolicModel(*symbols, theta_eq, V_eq, jacobian, sp.ImmutableMatrix(jacobian_eq),
+                         near=near)
+
+
+#: Seconds sympy may take to solve and simplify the steady glide before a root finder does it
+#: instead (the slowest model the tests derive, induced drag, takes 9 s; a quartic drag hangs).
+SYMPY_SECONDS = 30.0
+
+
+class _TooLong(BaseException):
+    """sympy did not finish in time (a BaseException: sympy's ``except Exception`` lets it by)."""
+
+
+class _NoGlide(Exception):
+    """sympy's roots hold no steady glide (the message says what it found)."""
+
+
+class _Unchosen(ValueError):
+    """Several steady glides and no rule to choose one (the message names them)."""
+
+
+@contextlib.contextmanager
+def _time_limit(seconds: float) -> Any:
+    """Stop the block with _TooLong after ``seconds`` [s] (SIGALRM): in the main thread of a
+    system that has it and when no other timer is set; otherwise the block has no limit."""
+    import signal
+    import threading
+
+    if (not hasattr(signal, "setitimer") or signal.getitimer(signal.ITIMER_REAL)[0]
+            or threading.current_thread() is not threading.main_thread()):
+        yield
+        return
+
+    def expire(*_: Any) -> None:
+        raise _TooLong(f"sympy's elimination did not finish in {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 #: Where derived models are kept (a pickle each, named by its key): the cache folder make
@@ -301,11 +379,11 @@ def _described(value: Any, depth: int = 0) -> str:
 def _derivation_key(rates: Callable[..., tuple], table: tuple[Parameter, ...],
                     near: tuple[float, float] | None) -> str:
     """The derivation's key: the rates (their code, and what each name they use stands for),
-    the table, ``near``, this module's own source and sympy's version."""
+    the table, ``near``, :data:`SYMPY_SECONDS`, this module's own source and sympy's version."""
     import hashlib  # only here: the key is made once per derivation
 
     digest = hashlib.sha256()
-    for part in (_described(rates), repr(table), repr(near), sp.__version__,
+    for part in (_described(rates), repr(table), repr(near), repr(SYMPY_SECONDS), sp.__version__,
                  Path(__file__).read_bytes()):
         digest.update(part if isinstance(part, bytes) else part.encode())
     return digest.hexdigest()
@@ -347,7 +425,7 @@ def _steady_glide(rhs: sp.Matrix, jacobian: sp.Matrix, V: sp.Symbol, theta: sp.S
     (``at_defaults``, height 0) and where the rates vanish there (checked in numbers) are the
     steady glides; one is taken: the only one, or the one nearest ``near`` = (V [m/s], theta
     [rad]), or else the only stable one (every eigenvalue of its Jacobian with a negative real
-    part).  None, or several and not one stable: a ValueError naming them."""
+    part).  Several and not one stable: a ValueError naming them; none: _NoGlide."""
     w = sp.Symbol("w", positive=True)
     s, c = sp.symbols("s c", real=True)
     polynomials = [sp.expand(sp.numer(sp.together(rate)).subs(
@@ -360,7 +438,10 @@ def _steady_glide(rhs: sp.Matrix, jacobian: sp.Matrix, V: sp.Symbol, theta: sp.S
     at_glide = sp.lambdify((V, theta), jacobian.subs(at_defaults), "mpmath")
     glides = []  # (V, theta, eigenvalues, root) at the defaults
     for root in roots:
-        w_value, s_value, c_value = (complex(root[u].subs(at_defaults)) for u in (w, s, c))
+        try:
+            w_value, s_value, c_value = (complex(root[u].subs(at_defaults)) for u in (w, s, c))
+        except (KeyError, TypeError):  # a root with a free variable, or no number at the defaults
+            continue
         if not (abs(w_value.imag) < 1e-12 < w_value.real and c_value.real > 0):
             continue
         V_value, theta_value = math.sqrt(w_value.real), math.atan2(s_value.real, c_value.real)
@@ -373,30 +454,87 @@ def _steady_glide(rhs: sp.Matrix, jacobian: sp.Matrix, V: sp.Symbol, theta: sp.S
             continue  # the same glide written another way
         matrix = np.array(at_glide(V_value, theta_value).tolist(), dtype=complex)
         glides.append((V_value, theta_value, np.linalg.eigvals(matrix), root))
+    if not glides:
+        raise _NoGlide(f"sympy's elimination found {len(roots)} root(s), none of them one")
+    root = _chosen(glides, near, "at the table's defaults")[3]
+    return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
 
+
+def _chosen(glides: list[tuple], near: tuple[float, float] | None, where: str) -> tuple:
+    """Of ``glides`` (V [m/s], theta [rad], eigenvalues [1/s], ...), the one nearest ``near``,
+    else the only one, else the only stable one; else an _Unchosen naming them (``where``)."""
     def named(glide: tuple) -> str:
         eigen = ", ".join(f"{z.real:.3g}{z.imag:+.3g}i" for z in glide[2])
         kind = "stable" if all(z.real < 0 for z in glide[2]) else "unstable"
         return f"V = {glide[0]:.6g} m/s, theta = {glide[1]:.6g} rad ({kind}: eigenvalues {eigen})"
 
-    if not glides:
-        raise ValueError(f"rates must have a steady glide (V > 0, forward, the rates zero) at the "
-                         f"table's defaults; sympy's elimination found {len(roots)} root(s), none "
-                         "of them one")
     if near is not None:
-        chosen = min(glides, key=lambda g: math.hypot((g[0] - near[0]) / max(near[0], 1e-300),
-                                                       g[1] - near[1]))
-    elif len(glides) == 1:
-        chosen = glides[0]
-    else:
-        stable = [g for g in glides if all(z.real < 0 for z in g[2])]
-        if len(stable) != 1:
-            raise ValueError(f"rates have {len(glides)} steady glides at the table's defaults, "
-                             f"{len(stable)} of them stable: " + "; ".join(map(named, glides))
-                             + ". Choose one with derive_model(..., near=(V, theta))")
-        chosen = stable[0]
-    root = chosen[3]
-    return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
+        return min(glides, key=lambda g: math.hypot((g[0] - near[0]) / max(near[0], 1e-300),
+                                                     g[1] - near[1]))
+    if len(glides) == 1:
+        return glides[0]
+    stable = [g for g in glides if all(z.real < 0 for z in g[2])]
+    if len(stable) != 1:
+        raise _Unchosen(f"rates have {len(glides)} steady glides {where}, {len(stable)} of them "
+                        "stable: " + "; ".join(map(named, glides))
+                        + ". Choose one with derive_model(..., near=(V, theta))")
+    return stable[0]
+
+
+#: Where the root finder of a numerical model starts: V [m/s] three to a decade from 1e-3 to
+#: 1e6, theta [rad] at five angles across (-pi/2, pi/2): 140 starts.
+GLIDE_STARTS = (np.geomspace(1e-3, 1e6, 28), np.linspace(-1.4, 1.4, 5))
+
+
+@functools.lru_cache(maxsize=1024)
+def _numerical_glide(model: SymbolicModel, x: float, y: float,
+                     values: tuple[float, ...]) -> tuple[float, float]:
+    """The steady glide (V [m/s], theta [rad]) of a numerical ``model`` at (``x``, ``y``) [m]
+    with the parameters ``values`` (the table's order): of :func:`_numerical_glides`, the one
+    derive_model's rule chooses (an _Unchosen naming them when it cannot); (nan, nan) for none."""
+    glides = _numerical_glides(model, x, y, values)
+    if not glides:
+        return math.nan, math.nan
+    moved = [f"{p.field} = {v:g} {p.unit}" for p, v in zip(model.table, values, strict=True)
+             if v != p.default] + [f"y = {y:g} m"] * (y != 0)
+    where = f"at {', '.join(moved)}" if moved else "at the table's defaults"
+    return _chosen(glides, model.near, where)[:2]
+
+
+def _numerical_glides(model: SymbolicModel, x: float, y: float,
+                      values: tuple[float, ...]) -> list[tuple]:
+    """Every forward steady glide (V [m/s], theta [rad], eigenvalues [1/s]) scipy's root finds
+    from :data:`GLIDE_STARTS` (arguments as :func:`_numerical_glide`), as derive_model says."""
+    from scipy.optimize import root  # here: importing scipy.optimize costs ~0.2 s
+
+    rates, at = _compiled(model, "rhs"), _compiled(model, "jacobian")
+
+    def scaled(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # In (ln V, theta): V stays positive, and both rates (dV/dt / V, dtheta/dt) are in 1/s.
+        V, theta = math.exp(z[0]), float(z[1])  # Python floats: overflow is inf, not a warning
+        dV, dtheta = rates(*values, V, theta, x, y)[:2]
+        (a, b), (c, d) = at(V, theta, x, y, *values)
+        return np.array([dV / V, dtheta]), np.array([[a - dV / V, b / V], [V * c, d]])
+
+    glides: list[tuple] = []
+    for start in itertools.product(np.log(GLIDE_STARTS[0]), GLIDE_STARTS[1]):
+        try:
+            z = root(scaled, start, jac=True, options={"xtol": 1e-13}).x
+            if abs(z[1]) > math.pi:  # it went round by whole turns: solved again within one
+                z = root(scaled, [z[0], math.remainder(z[1], math.tau)], jac=True,
+                         options={"xtol": 1e-13}).x
+            residual, slopes = scaled(z)
+        except (ArithmeticError, ValueError, TypeError):  # overflow, a pole, a complex power
+            continue
+        V, theta = math.exp(z[0]), float(z[1])
+        # A root: each rate smaller than moving V by 1e-9 of itself, or theta by 1e-9 rad, makes it.
+        if not (abs(theta) < math.pi / 2 and np.isfinite(slopes).all()
+                and (np.abs(residual) <= 1e-9 * np.abs(slopes).sum(axis=1)).all()):
+            continue
+        if not any(abs(V - g[0]) <= 1e-6 * V and abs(theta - g[1]) <= 1e-6 for g in glides):
+            glides.append((V, theta, np.linalg.eigvals(np.array(at(V, theta, x, y, *values),
+                                                                dtype=float))))
+    return sorted(glides, key=lambda g: g[0])
 
 
 #: The report's model and its sympy derivations (built once at import).
@@ -420,9 +558,19 @@ def _compiled(model: SymbolicModel, what: str, module: str = "math") -> Callable
     ``"rhs V"``/``"rhs theta"`` (only that variable moves), ``"equilibrium"``
     (``f(x, y, <parameters>)``), ``"jacobian"`` (``f(V, theta, x, y, <parameters>)``) or
     ``"jacobian at the steady glide"`` (``f(x, y, <parameters>)``), for ``module``
-    "math" (floats) or "numpy" (arrays)."""
+    "math" (floats) or "numpy" (arrays).  A numerical model's steady glide is its root
+    finder's, for floats, at the values it is given."""
     state, parameters = model.state, model.parameters
     position = state[2:]
+    if model.numerical and what in ("equilibrium", "jacobian at the steady glide"):
+        def at_glide(x: float, y: float, **arguments: float) -> Any:  # solved for these values
+            values = tuple(float(arguments[p.name]) for p in parameters)
+            glide = _numerical_glide(model, float(x), float(y), values)
+            if what == "equilibrium":
+                return glide
+            return _compiled(model, "jacobian")(*glide, x, y, *values)
+
+        return at_glide
     if what == "equilibrium":
         return sp.lambdify((*position, *parameters), (model.V_eq, model.theta_eq), module)
     if what == "jacobian":
@@ -776,6 +924,8 @@ def _at_height(glider: Any, what: str, y: float) -> Any:
     try:
         values = _compiled(glider.model, what)(0.0, y, **glider.arguments)
         finite = all(math.isfinite(v) for v in np.ravel(np.asarray(values, dtype=float)))
+    except _Unchosen:  # a numerical model's several glides here: they are named
+        raise
     except (ValueError, ZeroDivisionError, OverflowError, TypeError):
         finite = False
     if not finite:
@@ -788,9 +938,11 @@ def _no_steady_glide(glider: Any, y: float) -> str:
     moved = [f"{p.field} = {getattr(glider, p.field):g} {p.unit} (default {p.default:g})"
              for p in glider.model.table if getattr(glider, p.field) != p.default]
     moved += [f"y = {y:g} m"] if y else []
+    why = ("a root finder found none from its starts (gh.GLIDE_STARTS)" if glider.model.numerical
+           else "its steady-glide expression has no finite real value there")
     return ("this glider has no steady glide (V > 0, forward) with "
-            f"{', '.join(moved) or 'its default parameters'}: its steady-glide expression has "
-            "no finite real value there; move those back towards their defaults")
+            f"{', '.join(moved) or 'its default parameters'}: {why}; move those back towards "
+            "their defaults")
 
 
 # 6. The machinery: batches, limits, messages, the Flight.
