@@ -182,7 +182,9 @@ def test_t_end_that_is_not_a_whole_number_of_steps_says_where_the_flight_ended()
     assert flight.t[-1] == pytest.approx(1.2)
     assert "reached t = 1.2 s" in flight.message
     assert "not a whole number of steps" in flight.message
-    assert gh.simulate(G, 30.0, -0.1, 1.2, 0.6).message == "reached t_end = 1.2 s"
+    assert gh.simulate(G, 30.0, -0.1, 1.2, 0.2).message == "reached t_end = 1.2 s"
+    # 0.6 s is beyond Euler's stability limit (0.21 s): the message says so after the end.
+    assert gh.simulate(G, 30.0, -0.1, 1.2, 0.6).message.startswith("reached t_end = 1.2 s;")
 
 
 @pytest.mark.parametrize("t_end", [0.3, 100.2, 7.7])
