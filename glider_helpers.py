@@ -8,11 +8,13 @@ numeric -- the right-hand side the integrators use, the equilibrium, the Jacobia
 eigenvalues -- is derived from the sympy expressions in :data:`MODEL`.  Import it as
 ``import glider_helpers as gh``.
 
-Read top to bottom: 1. the model; 2. the glider; 3. the two steps and the loop of one flight;
-4. ``simulate`` and ``reference``; 5. equilibrium, Jacobian, eigenvalues -- the core.  Then
-the machinery: 6. batches, limits and messages; 7. analysis; 8. refinement (Chapter 6);
-9. plots; 10. the input checks.  What is about the report (the reproduction ledger) and about
-the course (exercise checks, explorers) lives beside the chapters, in ``notebooks/``.
+Read top to bottom, the physics first: 1. the model; 2. how a function declares what it
+accepts; 3. the glider; 4. the two steps and the loop of one flight; 5. ``simulate`` and
+``reference``; 6. the steady glide, the Jacobian and its eigenvalues.  Then the machinery:
+7. the derivation (sympy, a root finder where sympy cannot solve, the cache); 8. batches,
+limits and messages, the ``Flight``; 9. analysis; 10. refinement (Chapter 6); 11. plots;
+12. the input checks.  What is about the report (the reproduction ledger) and about the
+course (exercise checks, explorers) lives beside the chapters, in ``notebooks/``.
 
 Every public function declares what it accepts with ``@accepts`` above its definition: a bad
 value raises a ``ValueError`` that names the argument and the accepted range; a flight that
@@ -57,7 +59,42 @@ __all__ = [
 ]
 
 
-# How a function declares what it accepts (the checks themselves are section 10).
+# 1. The model: its parameters and equations 2.1-2.4, written once in sympy.
+class Parameter(NamedTuple):
+    """One parameter of the model: its sympy ``symbol`` name, its ``field`` name on a
+    :class:`Glider`, ``unit``, accepted range ``[low, high]``, ``default`` and what it is
+    (``meaning``)."""
+
+    symbol: str
+    field: str
+    unit: str
+    low: float
+    high: float
+    default: float
+    meaning: str = ""
+
+
+#: The report's parameters, written once: Glider's fields, their checks, value order and
+#: documentation follow.  Within these ranges nothing the model derives overflows.  Defaults:
+#: the report's Cirrus.
+PARAMETERS = (
+    Parameter("m", "m", "kg", 1e-12, 1e12, 390.0, "mass, Table 2.1"),
+    Parameter("g", "g", "m/s**2", 1e-12, 1e12, 9.81, "gravitational acceleration"),
+    Parameter("C_D", "CD", "kg/m", 0.0, 1e12, 0.04, "lumped drag: drag = C_D V**2"),
+    Parameter("C_L", "CL", "kg/m", 1e-12, 1e12, 1.48, "lumped lift: lift = C_L V**2"),
+)
+
+
+def report_rates(V: sp.Expr, theta: sp.Expr, m: sp.Expr, g: sp.Expr, C_D: sp.Expr,
+                 C_L: sp.Expr) -> tuple[sp.Expr, ...]:
+    """Equations 2.1-2.4 of the report: ``(dV/dt, dtheta/dt, dx/dt, dy/dt)``."""
+    return ((-C_D * V**2 - m * g * sp.sin(theta)) / m,  # 2.1: m dV/dt = -D - m g sin(theta)
+            (C_L * V**2 - m * g * sp.cos(theta)) / (m * V),  # 2.2: m V dtheta/dt = L - ...
+            V * sp.cos(theta),  # 2.3
+            V * sp.sin(theta))  # 2.4
+
+
+# 2. How each function declares what it accepts (the checks themselves are section 12).
 def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Callable]:
     """Declare, above a function, what each of its arguments accepts.
 
@@ -114,41 +151,388 @@ def optional(check: Callable[[str, Any], Any]) -> Callable[[str, Any], Any]:
     return lambda name, value: None if value is None else check(name, value)
 
 
-# 1. The model.
-class Parameter(NamedTuple):
-    """One parameter of the model: its sympy ``symbol`` name, its ``field`` name on a
-    :class:`Glider`, ``unit``, accepted range ``[low, high]``, ``default`` and what it is
-    (``meaning``)."""
+# 3. The glider: one frozen dataclass per model, its fields the table's parameters.
+class _GliderBehaviour:
+    """What every glider class of :func:`glider_class` does besides holding its fields."""
 
-    symbol: str
-    field: str
-    unit: str
-    low: float
-    high: float
-    default: float
-    meaning: str = ""
+    model: SymbolicModel
 
+    def __post_init__(self) -> None:
+        for p in self.model.table:  # each field's range, as PARAMETERS declares it
+            value = checked_real(p.field, getattr(self, p.field), p.unit, at_least=p.low,
+                                 at_most=p.high)
+            object.__setattr__(self, p.field, value)
 
-#: The report's parameters, written once: Glider's fields, their checks, value order and
-#: documentation follow.  Within these ranges nothing the model derives overflows.  Defaults:
-#: the report's Cirrus.
-PARAMETERS = (
-    Parameter("m", "m", "kg", 1e-12, 1e12, 390.0, "mass, Table 2.1"),
-    Parameter("g", "g", "m/s**2", 1e-12, 1e12, 9.81, "gravitational acceleration"),
-    Parameter("C_D", "CD", "kg/m", 0.0, 1e12, 0.04, "lumped drag: drag = C_D V**2"),
-    Parameter("C_L", "CL", "kg/m", 1e-12, 1e12, 1.48, "lumped lift: lift = C_L V**2"),
-)
+    @property
+    def arguments(self) -> dict[str, float]:
+        """The parameters by their symbols' names, as the lambdified model takes them."""
+        return {p.symbol: getattr(self, p.field) for p in self.model.table}
 
+    @property
+    def substitutions(self) -> dict[sp.Symbol, float]:
+        """The parameters by their sympy symbols, for ``expression.subs``."""
+        return dict(zip(self.model.parameters, self.arguments.values(), strict=True))
 
-def report_rates(V: sp.Expr, theta: sp.Expr, m: sp.Expr, g: sp.Expr, C_D: sp.Expr,
-                 C_L: sp.Expr) -> tuple[sp.Expr, ...]:
-    """Equations 2.1-2.4 of the report: ``(dV/dt, dtheta/dt, dx/dt, dy/dt)``."""
-    return ((-C_D * V**2 - m * g * sp.sin(theta)) / m,  # 2.1: m dV/dt = -D - m g sin(theta)
-            (C_L * V**2 - m * g * sp.cos(theta)) / (m * V),  # 2.2: m V dtheta/dt = L - ...
-            V * sp.cos(theta),  # 2.3
-            V * sp.sin(theta))  # 2.4
+    @property
+    def lift_to_drag(self) -> float:
+        """The lift-to-drag ratio CL/CD [-]; a ValueError for a drag-free glider."""
+        if self.CD == 0:
+            raise ValueError("CD = 0: a drag-free glider has no finite lift-to-drag ratio")
+        return self.CL / self.CD
 
 
+def _fields_doc(table: tuple[Parameter, ...], indent: str = "") -> str:
+    """The numpydoc "Parameters" section of a glider class: each field, unit, range, default
+    (``indent``: that of the docstring it ends)."""
+    rows = ["Parameters", "----------"] + [
+        f"{p.field} : float, default {p.default:g}\n{indent}    {p.meaning or p.symbol} "
+        f"[{p.unit}], in [{p.low:g}, {p.high:g}]" for p in table]
+    return "\n\n" + "\n".join(f"{indent}{row}" for row in rows) + "\n"
+
+
+def _glider_dataclass(table: tuple[Parameter, ...], model: SymbolicModel | None,
+                      name: str) -> type:
+    """The class :func:`glider_class` makes; ``model`` None for :class:`Glider`, whose model
+    is derived further down (section 7) and attached there."""
+    fields = [(p.field, float, dataclasses.field(default=p.default)) for p in table]
+    cls = dataclasses.make_dataclass(name, fields, bases=(_GliderBehaviour,), frozen=True,
+                                     namespace={"model": model, "__module__": __name__})
+    cls.__doc__ = "One glider of the model: its parameters, checked on creation." + \
+        _fields_doc(table)
+    return cls
+
+
+# Its fields are the table's; its model, :data:`MODEL`, is attached once it is derived
+# (section 7), before any glider is made.
+class Glider(_glider_dataclass(PARAMETERS, None, "_ReportGlider")):
+    """The report's glider: ``Glider(m=390.0, g=9.81, CD=0.04, CL=1.48)`` by default.
+
+    A frozen dataclass with one field per row of :data:`PARAMETERS` (the fields, their units
+    and accepted ranges are listed below); a value outside its range is a ValueError naming
+    the field.  ``dataclasses.replace(glider, CD=0.155)`` is the same glider with another
+    drag.  For another model, :func:`glider_class` makes the class of its gliders.
+    """
+
+
+Glider.__doc__ = Glider.__doc__.rstrip() + _fields_doc(PARAMETERS, "    ")
+
+
+GLIDER = instance(_GliderBehaviour, "a gh.Glider")
+
+
+@accepts(glider=GLIDER, module=one_of("math", "numpy"), moving=optional(one_of("V", "theta")))
+def slope(glider: Any, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
+    """The right-hand side of ``glider``'s model as ``f(V, theta, x, y)`` -> the four rates,
+    for floats (``module="math"``) or arrays ("numpy"); ``moving`` ("V" or "theta") holds the
+    other variables still (the report's §3.1)."""
+    function = _compiled(glider.model, "rhs" if moving is None else f"rhs {moving}", module)
+    return functools.partial(function, *glider.arguments.values())
+
+
+# 4. The two steps, and the loop of one flight.
+def _a_state(state: Any) -> bool:
+    return isinstance(state, tuple | list) and len(state) == 4
+
+
+def _state(name: str, state: Any) -> tuple:
+    """``(V [m/s, > 0], theta [rad], x [m], y [m])``: numbers, or arrays of numbers."""
+    checked_kind(name, state, tuple | list, "(V, theta, x, y)", test=_a_state)
+    return tuple(_reals(f"{name}[{k}]", v, unit, positive=k == 0)
+                 for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"), strict=True)))
+
+
+SLOPE_FUNCTION = instance(Callable, "the slope function f(V, theta, x, y)")
+
+
+@accepts(f=SLOPE_FUNCTION, state=_state, dt=number("s", above=0.0))
+def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
+    """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
+
+    Every variable moves by ``dt`` [s] times its slope at the old state.  ``f`` returns the
+    four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``, floats or arrays; the
+    result is the state ``dt`` later.
+    """
+    V, theta, x, y = state
+    dV, dtheta, dx, dy = f(V, theta, x, y)
+    return V + dt * dV, theta + dt * dtheta, x + dt * dx, y + dt * dy
+
+
+@accepts(f=SLOPE_FUNCTION, state=_state, dt=number("s", above=0.0))
+def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
+    """One classical fourth-order Runge-Kutta step (arguments as :func:`euler_step`).
+
+    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at the midpoint
+    reached with k2, k4 at the end reached with k3; the step moves by dt times their weighted
+    mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
+    """
+    V, theta, x, y = state
+    h = dt / 2
+    k1V, k1theta, k1x, k1y = f(V, theta, x, y)
+    k2V, k2theta, k2x, k2y = f(V + h * k1V, theta + h * k1theta, x + h * k1x, y + h * k1y)
+    k3V, k3theta, k3x, k3y = f(V + h * k2V, theta + h * k2theta, x + h * k2x, y + h * k2y)
+    k4V, k4theta, k4x, k4y = f(V + dt * k3V, theta + dt * k3theta, x + dt * k3x, y + dt * k3y)
+    w = dt / 6
+    return (V + w * (k1V + 2 * k2V + 2 * k3V + k4V),
+            theta + w * (k1theta + 2 * k2theta + 2 * k3theta + k4theta),
+            x + w * (k1x + 2 * k2x + 2 * k3x + k4x),
+            y + w * (k1y + 2 * k2y + 2 * k3y + k4y))
+
+
+#: The steps the flights take: the bodies above (the loop checks every state it accepts, so
+#: the flights skip the argument checks of a call from outside).
+STEPS = {"euler": euler_step.__wrapped__, "rk4": rk4_step.__wrapped__}
+
+METHODS = tuple(STEPS)
+
+#: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
+#: speed to V <= 0 where the model is singular, or the state stopped being finite.
+STATUSES = ("ok", "zero_speed", "diverged")
+
+#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
+MAX_FLIGHT_STEPS = 200_000_000
+
+
+class _LeftModel(Exception):
+    """A state outside the model: ``code`` 1 (zero speed: finite, V <= 0) or 2 (diverged)."""
+
+    def __init__(self, V: float, theta: float) -> None:
+        super().__init__(V)
+        finite = math.isfinite(V) and math.isfinite(theta)
+        self.code, self.V = (1, V) if finite else (2, 0.0)
+
+
+def _inside(V: float, theta: float, solver: bool = False) -> None:
+    """Raise :class:`_LeftModel` unless ``0 < V < inf`` and theta is finite; for the adaptive
+    ``solver``, V < 0 is let through (it rejects such a step, and its event finds V = 0).
+    (x and y need no test: while V and theta are finite and t_end <= 1e9 s, they cannot
+    overflow.)"""
+    if not ((0.0 < V < math.inf or (solver and -math.inf < V < 0.0)) and math.isfinite(theta)):
+        raise _LeftModel(V, theta)
+
+
+def _guarded(f: Callable[..., Any]) -> Callable[..., Any]:
+    """``f`` that first checks the state it is asked for (RK4's stages may leave the model)."""
+    def guarded(V: float, theta: float, x: float, y: float) -> Any:
+        _inside(V, theta)
+        return f(V, theta, x, y)
+
+    return guarded
+
+
+class _Stop(NamedTuple):
+    """How a flight ended: ``steps`` taken, status ``code`` (index into STATUSES; 3, within
+    :func:`simulate` only, for a flight that came down to its ground), and the speed ``V``
+    [m/s] that left the model (arrays for a batch)."""
+
+    steps: Any
+    code: Any
+    V: Any
+
+
+def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: float, n: int,
+         every: int, ground: float = -math.inf) -> tuple[np.ndarray, np.ndarray, _Stop]:
+    """Up to ``n`` steps of one flight from ``state``: take a step, check it, keep it.
+
+    Keeps every ``every``-th state and the last; a step that leaves the model ends the flight
+    at the last valid state; a step that comes down to ``ground`` [m] ends it where it
+    touches (linear within the step: Euler's own path between its steps), status code 3.
+    Returns the kept step numbers (the touchdown's a fraction of a step), the kept states
+    ((kept, 4)) and the :class:`_Stop`.
+    """
+    kept = array.array("d", state)  # raw doubles: a quarter of the memory of a tuple per step
+    stop, end = _Stop(n, 0, 0.0), float(n)
+    for i in range(1, n + 1):
+        try:
+            new = step(f, state, dt)
+            _inside(new[0], new[1])
+        except _LeftModel as left:
+            stop, end = _Stop(i - 1, left.code, left.V), i - 1.0
+            break
+        if new[3] <= ground:
+            share = (state[3] - ground) / (state[3] - new[3])  # of the step, in (0, 1]
+            state = (*(a + share * (b - a) for a, b in zip(state[:3], new[:3], strict=True)),
+                     ground)
+            stop, end = _Stop(i, 3, 0.0), i - 1 + share
+            break
+        state = new
+        if i % every == 0:
+            kept.extend(state)
+    steps = np.arange(len(kept) // 4) * every
+    if steps[-1] != end:
+        steps = np.append(steps, end)
+        kept.extend(state)
+    return steps, np.frombuffer(kept).reshape(-1, 4), stop
+
+
+# 5. simulate and reference.
+T_END = number("s", above=0.0, at_most=1e9)
+
+
+#: The largest start angle [rad] a flight accepts, as wrap_angle: beyond it sin and cos of a
+#: double have no digits left (1e9 rad is known to about 1e-7 rad).
+ANGLE_LIMIT = 1e9
+
+
+@accepts(glider=GLIDER, V0=numbers_or_array("m/s", positive=True),
+         theta0=numbers_or_array("rad", limit=ANGLE_LIMIT), t_end=T_END, dt=number("s", above=0.0),
+         method=one_of(*METHODS), x0=numbers_or_array("m"), y0=numbers_or_array("m"),
+         sample_every=optional(number("steps", at_least=1, at_most=MAX_FLIGHT_STEPS,
+                                      whole=True)), ground=optional(number("m")))
+def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method: str = "euler",
+             x0: Any = 0.0, y0: Any = 0.0, *, sample_every: int | None = 1,
+             ground: float | None = None) -> Flight:
+    """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
+
+    Euler is the report's Appendix C (``n = round(t_end/dt)`` steps).  A flight whose next step
+    or an RK4 stage would take V to <= 0 stops at its last valid step with status
+    ``"zero_speed"``; a non-finite state with ``"diverged"``; theta is never wrapped.  The
+    start -- ``V0`` [m/s, > 0], ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a
+    batch, each member bit for bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt``
+    [s] in (0, t_end]; ``sample_every=k`` keeps every k-th step and the last (None: start and
+    end).  ``ground`` [m], below ``y0``, ends a single flight where it comes down to that
+    height, as :func:`reference` does (status ``"ok"``, the last sample the touchdown, linear
+    within the step that crossed it: Euler's own path between its steps, RK4's to O(dt**2)).
+    Returns a :class:`Flight` sampled at ``t = i*dt``.
+    """
+    width = _batch_width(V0, theta0, x0, y0)  # before any copy: a refused batch costs nothing
+    if ground is not None and width:
+        raise ValueError("ground ends a single flight; for a batch, fly it without ground and "
+                         "take gh.touchdown(flight.member(i), ground) of each member")
+    if ground is not None and not ground < y0:
+        raise ValueError(f"ground must be below y0 = {y0:g} m; got {ground:g}")
+    if width:
+        return _simulate_batch(glider, (V0, theta0, x0, y0), width, t_end, dt, method,
+                               sample_every)
+    # Measured with tracemalloc: a kept state costs ~59 bytes at the peak (four doubles, the
+    # buffer growing, the arrays).
+    n, every = _plan(t_end, dt, 1, 64, 0, sample_every, method)
+    start = (V0, theta0, x0, y0)
+    f = slope(glider) if method == "euler" else _guarded(slope(glider))
+    bar, floor = _progress(method, n, 1), -math.inf if ground is None else ground
+    if bar is None:
+        steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every, floor)
+    else:
+        steps, rows, stop = _fly_in_parts(STEPS[method], f, start, dt, n, every, bar, floor)
+    message = None
+    if stop.code == 3:  # came down to the ground: an ordinary end, as reference's
+        message = f"reached the ground, y = {ground:g} m, at t = {steps[-1] * dt:.6g} s"
+        stop = stop._replace(code=0)
+    flight = _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop,
+                     message=message)
+    flight.message += _beyond_limit(glider, method, dt)
+    return flight
+
+
+#: The largest start angle [rad] of a converged flight: the solver bounds theta's error by
+#: rtol |theta|, which at 1e9 rad would allow 0.1 rad at rtol = 1e-10.
+REFERENCE_ANGLE_LIMIT = 1e3
+
+
+@accepts(glider=GLIDER, V0=number("m/s", above=0.0),
+         theta0=number("rad", at_least=-REFERENCE_ANGLE_LIMIT, at_most=REFERENCE_ANGLE_LIMIT),
+         t_end=T_END,
+         x0=number("m"), y0=number("m"), rtol=number("", at_least=1e-13, at_most=1e-2),
+         atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)),
+         ground=optional(number("m")))
+def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
+              y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
+              dt: float | None = None, ground: float | None = None) -> Flight:
+    """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
+
+    The independent solution every reproduced number is compared against; status
+    ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments as
+    :func:`simulate` (one flight; ``theta0`` within +-1000 rad, since the solver bounds its
+    error relative to |theta|); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
+    at ``t = k*dt`` as simulate would, instead of at the solver's steps; ``ground`` [m], below
+    ``y0``, ends the flight where it first comes down to that height (a terminal event; status
+    ``"ok"``, the last sample the touchdown, :func:`touchdown`).
+    """
+    if ground is not None and not ground < y0:
+        raise ValueError(f"ground must be below y0 = {y0:g} m; got {ground:g}")
+    start = (float(V0), float(theta0), float(x0), float(y0))
+    t_eval = None if dt is None else np.arange(_plan(t_end, dt, sample_bytes=5 * 8)[0] + 1) * dt
+    t_final = t_end if t_eval is None else float(t_eval[-1])
+    try:
+        sol = _solve(slope(glider), list(start), t_final, t_eval, rtol, atol, ground=ground)
+    except _LeftModel as left:
+        return _flight(glider, "dop853", start, t_end, None, None, np.zeros(1),
+                       np.array(start)[:, None], _Stop(0, left.code, 0.0), evaluations=0,
+                       message=(f"the solver asked for a state outside the model "
+                                f"({STATUSES[left.code]}); the arrays hold the start only"))
+    return _solved_flight(glider, start, t_end, t_final, dt, sol, ground)
+
+
+# 6. The steady glide, the Jacobian and its eigenvalues, at a height y (the model's own
+#    when its rates use y; the report's do not), and the rates at any state.
+@accepts(glider=GLIDER, y=number("m"))
+def equilibrium(glider: Any, y: float = 0.0) -> tuple[float, float]:
+    """The steady glide at height ``y`` [m], equations 4.1-4.2 as sympy derives them:
+    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``
+    for the report's model; a ValueError naming the parameters when there is none.
+    """
+    steady = _at_height(glider, "equilibrium", y)
+    V_eq, theta_eq = (float(v) for v in steady)
+    return V_eq, theta_eq
+
+
+@accepts(glider=GLIDER, V=optional(number("m/s", above=0.0)), theta=optional(number("rad")),
+         y=number("m"))
+def jacobian(glider: Any, V: float | None = None, theta: float | None = None,
+             y: float = 0.0) -> np.ndarray:
+    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
+    and height ``y`` [m] (the steady glide when V and theta are omitted: sympy's Jacobian
+    there, exact at every accepted glider): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
+    """
+    V_eq, theta_eq = equilibrium(glider, y)
+    if V is None and theta is None:
+        return np.asarray(_at_height(glider, "jacobian at the steady glide", y), dtype=float)
+    V = V_eq if V is None else V
+    theta = theta_eq if theta is None else theta
+    try:
+        matrix = np.asarray(_compiled(glider.model, "jacobian")(
+            V, theta, 0.0, y, **glider.arguments), dtype=float)
+    except (OverflowError, ZeroDivisionError):
+        matrix = np.full((2, 2), np.inf)
+    if not np.isfinite(matrix).all():
+        raise ValueError(f"V = {V:g} m/s is outside the range where this glider's Jacobian is "
+                         "finite")
+    return matrix
+
+
+@accepts(glider=GLIDER, y=number("m"))
+def eigenvalues(glider: Any, y: float = 0.0) -> np.ndarray:
+    """Eigenvalues [1/s] of the Jacobian at the steady glide at height ``y`` [m], positive
+    imaginary part first (a complex pair, a stable spiral, for the report's gliders).
+    """
+    lam = np.linalg.eigvals(jacobian(glider, y=y)).astype(complex)
+    return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
+
+
+@accepts(glider=GLIDER, V=numbers_or_array("m/s", positive=True),
+         theta=numbers_or_array("rad"), y=number("m"))
+def rhs(glider: Any, V: Any, theta: Any, y: float = 0.0) -> tuple[Any, Any, Any, Any]:
+    """The slopes of equations 2.1-2.4 at speed ``V`` [m/s, > 0] and angle ``theta`` [rad]
+    (numbers or arrays), at height ``y`` [m]: ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt,
+    dy/dt [m/s])``.
+    """
+    try:
+        shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
+    except ValueError:
+        raise ValueError(f"V and theta must be numbers or arrays of one shape; got shapes "
+                         f"{np.shape(V)} and {np.shape(theta)}") from None
+    with np.errstate(all="ignore"):
+        slopes = slope(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, y)
+    slopes = tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
+    if not all(np.isfinite(s).all() for s in slopes):
+        overflowing = ~np.atleast_1d(np.isfinite(sum(np.abs(s) for s in slopes)))
+        bad = float(np.atleast_1d(np.broadcast_to(V, shape))[overflowing][0])
+        raise ValueError(f"V = {bad:g} m/s is too {'small' if bad < 1 else 'large'} for this "
+                         "glider: its slopes overflow (dtheta/dt holds g/V, dV/dt C_D V**2/m)")
+    return slopes
+
+
+# 7. The derivation: what sympy derives from the rates (and a root finder, where sympy
+#    cannot solve them), cached, and compiled to numbers.
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:
     """Equations of motion and what sympy derives from them: the ``state`` symbols
@@ -538,8 +922,9 @@ def _numerical_glides(model: SymbolicModel, x: float, y: float,
     return sorted(glides, key=lambda g: g[0])
 
 
-#: The report's model and its sympy derivations (built once at import).
+#: The report's model and its sympy derivations (built once at import, or read from the cache).
 MODEL = derive_model()
+Glider.model = MODEL
 
 
 class _SquarePrinter(PythonCodePrinter):
@@ -589,275 +974,15 @@ def _compiled(model: SymbolicModel, what: str, module: str = "math") -> Callable
     return sp.lambdify((*parameters, *state), tuple(rows), module, cse=True, printer=printer)
 
 
-# 2. The glider.
-class _GliderBehaviour:
-    """What every glider class of :func:`glider_class` does besides holding its fields."""
-
-    model: SymbolicModel
-
-    def __post_init__(self) -> None:
-        for p in self.model.table:  # each field's range, as PARAMETERS declares it
-            value = checked_real(p.field, getattr(self, p.field), p.unit, at_least=p.low,
-                                 at_most=p.high)
-            object.__setattr__(self, p.field, value)
-
-    @property
-    def arguments(self) -> dict[str, float]:
-        """The parameters by their symbols' names, as the lambdified model takes them."""
-        return {p.symbol: getattr(self, p.field) for p in self.model.table}
-
-    @property
-    def substitutions(self) -> dict[sp.Symbol, float]:
-        """The parameters by their sympy symbols, for ``expression.subs``."""
-        return dict(zip(self.model.parameters, self.arguments.values(), strict=True))
-
-    @property
-    def lift_to_drag(self) -> float:
-        """The lift-to-drag ratio CL/CD [-]; a ValueError for a drag-free glider."""
-        if self.CD == 0:
-            raise ValueError("CD = 0: a drag-free glider has no finite lift-to-drag ratio")
-        return self.CL / self.CD
-
-
-def _fields_doc(table: tuple[Parameter, ...], indent: str = "") -> str:
-    """The numpydoc "Parameters" section of a glider class: each field, unit, range, default
-    (``indent``: that of the docstring it ends)."""
-    rows = ["Parameters", "----------"] + [
-        f"{p.field} : float, default {p.default:g}\n{indent}    {p.meaning or p.symbol} "
-        f"[{p.unit}], in [{p.low:g}, {p.high:g}]" for p in table]
-    return "\n\n" + "\n".join(f"{indent}{row}" for row in rows) + "\n"
-
-
 @accepts(model=instance(SymbolicModel, "a model from gh.derive_model"),
          name=instance(str, "a Python name, such as 'Glider'", test=str.isidentifier))
 def glider_class(model: SymbolicModel, name: str = "Glider") -> type:
     """A frozen dataclass with one field per parameter of ``model.table`` (its default, its
     range checked on creation), the parameters bound for the model's functions."""
-    fields = [(p.field, float, dataclasses.field(default=p.default)) for p in model.table]
-    cls = dataclasses.make_dataclass(name, fields, bases=(_GliderBehaviour,), frozen=True,
-                                     namespace={"model": model, "__module__": __name__})
-    cls.__doc__ = "One glider of the model: its parameters, checked on creation." + \
-        _fields_doc(model.table)
-    return cls
+    return _glider_dataclass(model.table, model, name)
 
 
-# Built at import, before the checks of section 10 exist: its arguments are ours.
-class Glider(glider_class.__wrapped__(MODEL, "_ReportGlider")):
-    """The report's glider: ``Glider(m=390.0, g=9.81, CD=0.04, CL=1.48)`` by default.
-
-    A frozen dataclass with one field per row of :data:`PARAMETERS` (the fields, their units
-    and accepted ranges are listed below); a value outside its range is a ValueError naming
-    the field.  ``dataclasses.replace(glider, CD=0.155)`` is the same glider with another
-    drag.  For another model, :func:`glider_class` makes the class of its gliders.
-    """
-
-
-Glider.__doc__ = Glider.__doc__.rstrip() + _fields_doc(PARAMETERS, "    ")
-
-
-GLIDER = instance(_GliderBehaviour, "a gh.Glider")
-
-
-@accepts(glider=GLIDER, module=one_of("math", "numpy"), moving=optional(one_of("V", "theta")))
-def slope(glider: Any, module: str = "math", moving: str | None = None) -> Callable[..., Any]:
-    """The right-hand side of ``glider``'s model as ``f(V, theta, x, y)`` -> the four rates,
-    for floats (``module="math"``) or arrays ("numpy"); ``moving`` ("V" or "theta") holds the
-    other variables still (the report's §3.1)."""
-    function = _compiled(glider.model, "rhs" if moving is None else f"rhs {moving}", module)
-    return functools.partial(function, *glider.arguments.values())
-
-
-# 3. The two steps, and the loop of one flight.
-def _a_state(state: Any) -> bool:
-    return isinstance(state, tuple | list) and len(state) == 4
-
-
-def _state(name: str, state: Any) -> tuple:
-    """``(V [m/s, > 0], theta [rad], x [m], y [m])``: numbers, or arrays of numbers."""
-    checked_kind(name, state, tuple | list, "(V, theta, x, y)", test=_a_state)
-    return tuple(_reals(f"{name}[{k}]", v, unit, positive=k == 0)
-                 for k, (v, unit) in enumerate(zip(state, ("m/s", "rad", "m", "m"), strict=True)))
-
-
-SLOPE_FUNCTION = instance(Callable, "the slope function f(V, theta, x, y)")
-
-
-@accepts(f=SLOPE_FUNCTION, state=_state, dt=number("s", above=0.0))
-def euler_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
-    """One explicit Euler step, as the report's Appendix C takes it: X + dt f(X).
-
-    Every variable moves by ``dt`` [s] times its slope at the old state.  ``f`` returns the
-    four slopes at ``state = (V [m/s], theta [rad], x [m], y [m])``, floats or arrays; the
-    result is the state ``dt`` later.
-    """
-    V, theta, x, y = state
-    dV, dtheta, dx, dy = f(V, theta, x, y)
-    return V + dt * dV, theta + dt * dtheta, x + dt * dx, y + dt * dy
-
-
-@accepts(f=SLOPE_FUNCTION, state=_state, dt=number("s", above=0.0))
-def rk4_step(f: Callable[..., Any], state: tuple, dt: float) -> tuple:
-    """One classical fourth-order Runge-Kutta step (arguments as :func:`euler_step`).
-
-    Four slopes: k1 at the start, k2 at the midpoint reached with k1, k3 at the midpoint
-    reached with k2, k4 at the end reached with k3; the step moves by dt times their weighted
-    mean ``(k1 + 2 k2 + 2 k3 + k4) / 6``.
-    """
-    V, theta, x, y = state
-    h = dt / 2
-    k1V, k1theta, k1x, k1y = f(V, theta, x, y)
-    k2V, k2theta, k2x, k2y = f(V + h * k1V, theta + h * k1theta, x + h * k1x, y + h * k1y)
-    k3V, k3theta, k3x, k3y = f(V + h * k2V, theta + h * k2theta, x + h * k2x, y + h * k2y)
-    k4V, k4theta, k4x, k4y = f(V + dt * k3V, theta + dt * k3theta, x + dt * k3x, y + dt * k3y)
-    w = dt / 6
-    return (V + w * (k1V + 2 * k2V + 2 * k3V + k4V),
-            theta + w * (k1theta + 2 * k2theta + 2 * k3theta + k4theta),
-            x + w * (k1x + 2 * k2x + 2 * k3x + k4x),
-            y + w * (k1y + 2 * k2y + 2 * k3y + k4y))
-
-
-#: The steps the flights take: the bodies above (the loop checks every state it accepts, so
-#: the flights skip the argument checks of a call from outside).
-STEPS = {"euler": euler_step.__wrapped__, "rk4": rk4_step.__wrapped__}
-METHODS = tuple(STEPS)
-#: Status of a flight: it reached its end, the next step (or an RK4 stage) would take the
-#: speed to V <= 0 where the model is singular, or the state stopped being finite.
-STATUSES = ("ok", "zero_speed", "diverged")
-#: Largest work of one call [flight-steps, i.e. steps x flights]: minutes of computing.
-MAX_FLIGHT_STEPS = 200_000_000
-
-
-class _LeftModel(Exception):
-    """A state outside the model: ``code`` 1 (zero speed: finite, V <= 0) or 2 (diverged)."""
-
-    def __init__(self, V: float, theta: float) -> None:
-        super().__init__(V)
-        finite = math.isfinite(V) and math.isfinite(theta)
-        self.code, self.V = (1, V) if finite else (2, 0.0)
-
-
-def _inside(V: float, theta: float, solver: bool = False) -> None:
-    """Raise :class:`_LeftModel` unless ``0 < V < inf`` and theta is finite; for the adaptive
-    ``solver``, V < 0 is let through (it rejects such a step, and its event finds V = 0).
-    (x and y need no test: while V and theta are finite and t_end <= 1e9 s, they cannot
-    overflow.)"""
-    if not ((0.0 < V < math.inf or (solver and -math.inf < V < 0.0)) and math.isfinite(theta)):
-        raise _LeftModel(V, theta)
-
-
-def _guarded(f: Callable[..., Any]) -> Callable[..., Any]:
-    """``f`` that first checks the state it is asked for (RK4's stages may leave the model)."""
-    def guarded(V: float, theta: float, x: float, y: float) -> Any:
-        _inside(V, theta)
-        return f(V, theta, x, y)
-
-    return guarded
-
-
-class _Stop(NamedTuple):
-    """How a flight ended: ``steps`` taken, status ``code`` (index into STATUSES; 3, within
-    :func:`simulate` only, for a flight that came down to its ground), and the speed ``V``
-    [m/s] that left the model (arrays for a batch)."""
-
-    steps: Any
-    code: Any
-    V: Any
-
-
-def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: float, n: int,
-         every: int, ground: float = -math.inf) -> tuple[np.ndarray, np.ndarray, _Stop]:
-    """Up to ``n`` steps of one flight from ``state``: take a step, check it, keep it.
-
-    Keeps every ``every``-th state and the last; a step that leaves the model ends the flight
-    at the last valid state; a step that comes down to ``ground`` [m] ends it where it
-    touches (linear within the step: Euler's own path between its steps), status code 3.
-    Returns the kept step numbers (the touchdown's a fraction of a step), the kept states
-    ((kept, 4)) and the :class:`_Stop`.
-    """
-    kept = array.array("d", state)  # raw doubles: a quarter of the memory of a tuple per step
-    stop, end = _Stop(n, 0, 0.0), float(n)
-    for i in range(1, n + 1):
-        try:
-            new = step(f, state, dt)
-            _inside(new[0], new[1])
-        except _LeftModel as left:
-            stop, end = _Stop(i - 1, left.code, left.V), i - 1.0
-            break
-        if new[3] <= ground:
-            share = (state[3] - ground) / (state[3] - new[3])  # of the step, in (0, 1]
-            state = (*(a + share * (b - a) for a, b in zip(state[:3], new[:3], strict=True)),
-                     ground)
-            stop, end = _Stop(i, 3, 0.0), i - 1 + share
-            break
-        state = new
-        if i % every == 0:
-            kept.extend(state)
-    steps = np.arange(len(kept) // 4) * every
-    if steps[-1] != end:
-        steps = np.append(steps, end)
-        kept.extend(state)
-    return steps, np.frombuffer(kept).reshape(-1, 4), stop
-
-
-# 4. simulate and reference.
-T_END = number("s", above=0.0, at_most=1e9)
-
-
-#: The largest start angle [rad] a flight accepts, as wrap_angle: beyond it sin and cos of a
-#: double have no digits left (1e9 rad is known to about 1e-7 rad).
-ANGLE_LIMIT = 1e9
-
-
-@accepts(glider=GLIDER, V0=numbers_or_array("m/s", positive=True),
-         theta0=numbers_or_array("rad", limit=ANGLE_LIMIT), t_end=T_END, dt=number("s", above=0.0),
-         method=one_of(*METHODS), x0=numbers_or_array("m"), y0=numbers_or_array("m"),
-         sample_every=optional(number("steps", at_least=1, at_most=MAX_FLIGHT_STEPS,
-                                      whole=True)), ground=optional(number("m")))
-def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method: str = "euler",
-             x0: Any = 0.0, y0: Any = 0.0, *, sample_every: int | None = 1,
-             ground: float | None = None) -> Flight:
-    """Fly the glider with a fixed step, Euler (:func:`euler_step`) or RK4 (:func:`rk4_step`).
-
-    Euler is the report's Appendix C (``n = round(t_end/dt)`` steps).  A flight whose next step
-    or an RK4 stage would take V to <= 0 stops at its last valid step with status
-    ``"zero_speed"``; a non-finite state with ``"diverged"``; theta is never wrapped.  The
-    start -- ``V0`` [m/s, > 0], ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a
-    batch, each member bit for bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt``
-    [s] in (0, t_end]; ``sample_every=k`` keeps every k-th step and the last (None: start and
-    end).  ``ground`` [m], below ``y0``, ends a single flight where it comes down to that
-    height, as :func:`reference` does (status ``"ok"``, the last sample the touchdown, linear
-    within the step that crossed it: Euler's own path between its steps, RK4's to O(dt**2)).
-    Returns a :class:`Flight` sampled at ``t = i*dt``.
-    """
-    width = _batch_width(V0, theta0, x0, y0)  # before any copy: a refused batch costs nothing
-    if ground is not None and width:
-        raise ValueError("ground ends a single flight; for a batch, fly it without ground and "
-                         "take gh.touchdown(flight.member(i), ground) of each member")
-    if ground is not None and not ground < y0:
-        raise ValueError(f"ground must be below y0 = {y0:g} m; got {ground:g}")
-    if width:
-        return _simulate_batch(glider, (V0, theta0, x0, y0), width, t_end, dt, method,
-                               sample_every)
-    # Measured with tracemalloc: a kept state costs ~59 bytes at the peak (four doubles, the
-    # buffer growing, the arrays).
-    n, every = _plan(t_end, dt, 1, 64, 0, sample_every, method)
-    start = (V0, theta0, x0, y0)
-    f = slope(glider) if method == "euler" else _guarded(slope(glider))
-    bar, floor = _progress(method, n, 1), -math.inf if ground is None else ground
-    if bar is None:
-        steps, rows, stop = _fly(STEPS[method], f, start, dt, n, every, floor)
-    else:
-        steps, rows, stop = _fly_in_parts(STEPS[method], f, start, dt, n, every, bar, floor)
-    message = None
-    if stop.code == 3:  # came down to the ground: an ordinary end, as reference's
-        message = f"reached the ground, y = {ground:g} m, at t = {steps[-1] * dt:.6g} s"
-        stop = stop._replace(code=0)
-    flight = _flight(glider, method, start, t_end, dt, sample_every, steps * dt, rows.T, stop,
-                     message=message)
-    flight.message += _beyond_limit(glider, method, dt)
-    return flight
-
-
+# 8. The machinery of flights: batches, limits, progress, messages, the Flight.
 @functools.lru_cache(maxsize=256)
 def _stability_limit_of(glider: Any, method: str) -> float | None:
     """The method's stability limit [s] on the glider's phugoid at its steady glide at y = 0
@@ -878,91 +1003,6 @@ def _beyond_limit(glider: Any, method: str, dt: float) -> str:
     return (f"; dt = {dt:.6g} s is beyond {METHOD_NAMES[method]}'s stability limit on this "
             f"glider's phugoid, {limit:.3g} s: each step amplifies the swing, so the flight is "
             "the method's, not the model's")
-
-
-#: The largest start angle [rad] of a converged flight: the solver bounds theta's error by
-#: rtol |theta|, which at 1e9 rad would allow 0.1 rad at rtol = 1e-10.
-REFERENCE_ANGLE_LIMIT = 1e3
-
-
-@accepts(glider=GLIDER, V0=number("m/s", above=0.0),
-         theta0=number("rad", at_least=-REFERENCE_ANGLE_LIMIT, at_most=REFERENCE_ANGLE_LIMIT),
-         t_end=T_END,
-         x0=number("m"), y0=number("m"), rtol=number("", at_least=1e-13, at_most=1e-2),
-         atol=number("", at_least=1e-13, at_most=1e-2), dt=optional(number("s", above=0.0)),
-         ground=optional(number("m")))
-def reference(glider: Any, V0: float, theta0: float, t_end: float, *, x0: float = 0.0,
-              y0: float = 0.0, rtol: float = 1e-12, atol: float = 1e-12,
-              dt: float | None = None, ground: float | None = None) -> Flight:
-    """The converged flight: scipy's DOP853 at rtol = atol = 1e-12, with dense output.
-
-    The independent solution every reproduced number is compared against; status
-    ``"zero_speed"`` (a terminal event) only if the speed really reaches zero.  Arguments as
-    :func:`simulate` (one flight; ``theta0`` within +-1000 rad, since the solver bounds its
-    error relative to |theta|); ``rtol``, ``atol`` in [1e-13, 1e-2]; ``dt`` [s] samples it
-    at ``t = k*dt`` as simulate would, instead of at the solver's steps; ``ground`` [m], below
-    ``y0``, ends the flight where it first comes down to that height (a terminal event; status
-    ``"ok"``, the last sample the touchdown, :func:`touchdown`).
-    """
-    if ground is not None and not ground < y0:
-        raise ValueError(f"ground must be below y0 = {y0:g} m; got {ground:g}")
-    start = (float(V0), float(theta0), float(x0), float(y0))
-    t_eval = None if dt is None else np.arange(_plan(t_end, dt, sample_bytes=5 * 8)[0] + 1) * dt
-    t_final = t_end if t_eval is None else float(t_eval[-1])
-    try:
-        sol = _solve(slope(glider), list(start), t_final, t_eval, rtol, atol, ground=ground)
-    except _LeftModel as left:
-        return _flight(glider, "dop853", start, t_end, None, None, np.zeros(1),
-                       np.array(start)[:, None], _Stop(0, left.code, 0.0), evaluations=0,
-                       message=(f"the solver asked for a state outside the model "
-                                f"({STATUSES[left.code]}); the arrays hold the start only"))
-    return _solved_flight(glider, start, t_end, t_final, dt, sol, ground)
-
-
-# 5. The steady glide, the Jacobian and its eigenvalues, at a height y (the model's own
-#    when its rates use y; the report's do not).
-@accepts(glider=GLIDER, y=number("m"))
-def equilibrium(glider: Any, y: float = 0.0) -> tuple[float, float]:
-    """The steady glide at height ``y`` [m], equations 4.1-4.2 as sympy derives them:
-    ``(V_eq [m/s], theta_eq [rad])`` = ``(sqrt(m g) / (CD**2 + CL**2)**(1/4), -atan(CD/CL))``
-    for the report's model; a ValueError naming the parameters when there is none.
-    """
-    steady = _at_height(glider, "equilibrium", y)
-    V_eq, theta_eq = (float(v) for v in steady)
-    return V_eq, theta_eq
-
-
-@accepts(glider=GLIDER, V=optional(number("m/s", above=0.0)), theta=optional(number("rad")),
-         y=number("m"))
-def jacobian(glider: Any, V: float | None = None, theta: float | None = None,
-             y: float = 0.0) -> np.ndarray:
-    """The 2x2 Jacobian of (dV/dt, dtheta/dt) in (V, theta) at ``V`` [m/s], ``theta`` [rad]
-    and height ``y`` [m] (the steady glide when V and theta are omitted: sympy's Jacobian
-    there, exact at every accepted glider): ``[[1/s, m/s**2/rad], [rad/m, 1/s]]``.
-    """
-    V_eq, theta_eq = equilibrium(glider, y)
-    if V is None and theta is None:
-        return np.asarray(_at_height(glider, "jacobian at the steady glide", y), dtype=float)
-    V = V_eq if V is None else V
-    theta = theta_eq if theta is None else theta
-    try:
-        matrix = np.asarray(_compiled(glider.model, "jacobian")(
-            V, theta, 0.0, y, **glider.arguments), dtype=float)
-    except (OverflowError, ZeroDivisionError):
-        matrix = np.full((2, 2), np.inf)
-    if not np.isfinite(matrix).all():
-        raise ValueError(f"V = {V:g} m/s is outside the range where this glider's Jacobian is "
-                         "finite")
-    return matrix
-
-
-@accepts(glider=GLIDER, y=number("m"))
-def eigenvalues(glider: Any, y: float = 0.0) -> np.ndarray:
-    """Eigenvalues [1/s] of the Jacobian at the steady glide at height ``y`` [m], positive
-    imaginary part first (a complex pair, a stable spiral, for the report's gliders).
-    """
-    lam = np.linalg.eigvals(jacobian(glider, y=y)).astype(complex)
-    return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))
 
 
 def _at_height(glider: Any, what: str, y: float) -> Any:
@@ -993,21 +1033,27 @@ def _no_steady_glide(glider: Any, y: float) -> str:
             "their defaults")
 
 
-# 6. The machinery: batches, limits, messages, the Flight.
 METHOD_NAMES = {"euler": "Euler", "rk4": "RK4", "dop853": "DOP853"}
+
 #: Right-hand-side evaluations per fixed step of each method.
 EVALUATIONS_PER_STEP = {"euler": 1, "rk4": 4}
+
 #: Largest memory [bytes] that one flight computation may need.
 MAX_MEMORY_BYTES = 1 << 30
+
 #: Seconds per step and per flight-step of simulate, (single flight, batch), measured on the
 #: README's 2-core machine: the estimate behind the progress bars and the work cap's message.
 _COST = {"euler": ((5e-7, 0.0), (1.5e-5, 1.5e-8)), "rk4": ((2.2e-6, 0.0), (6e-5, 8e-8))}
+
 #: A simulate call estimated to take longer [s] shows a progress bar (never in unattended
 #: runs, GLIDER_BATCH, whose stored outputs must not change).
 PROGRESS_AFTER = 5.0
+
 _PART_STEPS = 500_000  # steps between two moves of a single flight's bar (about 0.25 s)
+
 #: Largest number of right-hand-side evaluations of one converged solution.
 MAX_REFERENCE_EVALUATIONS = 300_000
+
 #: Set (to anything but "" or "0") by the Makefile when notebooks run unattended.
 BATCH_ENV = "GLIDER_BATCH"
 
@@ -1446,30 +1492,7 @@ def _frozen_solved(f: Callable[..., Any], V: float, theta: float, y: float, row:
     return FrozenSolution(sol.t, sol.y[row], "ok", f"reached t_end = {t_end:.6g} s")
 
 
-# 7. Analysis: slopes, the phugoid, stability, peaks, periods, errors.
-@accepts(glider=GLIDER, V=numbers_or_array("m/s", positive=True),
-         theta=numbers_or_array("rad"), y=number("m"))
-def rhs(glider: Any, V: Any, theta: Any, y: float = 0.0) -> tuple[Any, Any, Any, Any]:
-    """The slopes of equations 2.1-2.4 at speed ``V`` [m/s, > 0] and angle ``theta`` [rad]
-    (numbers or arrays), at height ``y`` [m]: ``(dV/dt [m/s**2], dtheta/dt [rad/s], dx/dt,
-    dy/dt [m/s])``.
-    """
-    try:
-        shape = np.broadcast_shapes(np.shape(V), np.shape(theta))
-    except ValueError:
-        raise ValueError(f"V and theta must be numbers or arrays of one shape; got shapes "
-                         f"{np.shape(V)} and {np.shape(theta)}") from None
-    with np.errstate(all="ignore"):
-        slopes = slope(glider, "numpy")(np.asarray(V), np.asarray(theta), 0.0, y)
-    slopes = tuple(np.broadcast_to(s, shape)[()] * 1.0 for s in slopes)
-    if not all(np.isfinite(s).all() for s in slopes):
-        overflowing = ~np.atleast_1d(np.isfinite(sum(np.abs(s) for s in slopes)))
-        bad = float(np.atleast_1d(np.broadcast_to(V, shape))[overflowing][0])
-        raise ValueError(f"V = {bad:g} m/s is too {'small' if bad < 1 else 'large'} for this "
-                         "glider: its slopes overflow (dtheta/dt holds g/V, dV/dt C_D V**2/m)")
-    return slopes
-
-
+# 9. Analysis: the phugoid, stability, peaks, periods, swings, errors.
 @accepts(glider=GLIDER, y=number("m"))
 def phugoid_period(glider: Any, y: float = 0.0) -> float:
     """Period 2 pi / Im(lambda) [s] of the linearised oscillation (the phugoid) at height
@@ -1844,13 +1867,16 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
             for k, name in enumerate(("V", "theta", "x", "y"))}
 
 
-# 8. Refinement (the report's Chapter 6): dimensionless coefficients, a drag polar, a
+# 10. Refinement (the report's Chapter 6): dimensionless coefficients, a drag polar, a
 #    trimmed sailplane and touchdown.
 #: Sea-level air density of the International Standard Atmosphere [kg/m**3].
 RHO_SEA_LEVEL = 1.225
+
 #: What the refinement accepts for air density, wing area and a lift coefficient.
 RHO = number("kg/m**3", at_least=1e-6, at_most=1e3)
+
 WING_AREA = number("m**2", at_least=1e-6, at_most=1e6)
+
 TRIM = number("(dimensionless)", above=0.0, at_most=100.0)
 
 
@@ -2040,13 +2066,14 @@ def touchdown(flight: Flight, ground: float = 0.0) -> Touchdown:
                      between(np.asarray(flight.V)))
 
 
-# 9. Plots: plot helpers take ax=None and return the Axes.
+# 11. Plots: plot helpers take ax=None and return the Axes.
 #: Axis label (quantity and unit) of every state variable and of time.
 LABELS = {"t": "time t (s)", "V": "speed V (m/s)", "theta": "flight-path angle θ (rad)",
           "x": "horizontal distance x (m)", "y": "height y (m)"}
 
 
 FLIGHT = instance(Flight, "a gh.Flight")
+
 AXES = optional(instance(plt.Axes, "a matplotlib Axes"))
 
 
@@ -2176,7 +2203,7 @@ def plot_stability_region(method: str, ax: plt.Axes | None = None,
     return ax
 
 
-# 10. The input checks: every bad value a ValueError naming the parameter and its range.
+# 12. The input checks: every bad value a ValueError naming the parameter and its range.
 NUMBER_TEXT = r"[-+]?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?"  # a number as a caller might type it
 
 

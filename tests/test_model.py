@@ -378,3 +378,25 @@ def test_a_cache_that_cannot_be_written_still_derives(tmp_path, monkeypatch):
     blocked.write_text("")
     monkeypatch.setenv("XDG_CACHE_HOME", str(blocked))  # a file, not a folder
     assert gh.derive_model().V_eq == gh.MODEL.V_eq
+
+
+def test_the_helper_reads_physics_first_and_the_readme_says_where():
+    """The core a student reads top-down comes before the derivation and the machinery, and
+    the README's line for simulate is the helper's."""
+    import inspect
+    import re
+    from pathlib import Path
+
+    def line(obj):
+        return inspect.getsourcelines(inspect.unwrap(obj))[1]
+
+    core = [gh.report_rates, gh.Glider, gh.euler_step, gh.rk4_step, gh.simulate, gh.reference,
+            gh.equilibrium, gh.jacobian, gh.eigenvalues]
+    lines = [line(obj) for obj in core]
+    assert lines == sorted(lines)
+    machinery = [gh.derive_model, gh.SymbolicModel, gh.Flight, gh.checked_real, gh.checked_kind]
+    assert max(lines) < min(line(obj) for obj in machinery)
+    assert max(lines) < 550  # the core fits the first ~500 lines
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    stated = int(re.search(r"`simulate` starts at line (\d+)", readme).group(1))
+    assert line(gh.simulate) == stated  # where its @accepts declaration starts it
