@@ -299,7 +299,8 @@ def this_run(parameters: dict, report_parameters: dict, *, glider: Any = None) -
     return textwrap.fill(
         "This run is NOT the report's case: " + "; ".join(differences) + ". The prose was "
         "written for the report's case: where it gives a number, the cells print this run's, "
-        "and the reproduction table's verdicts are n/a.", width=88)
+        "and the reproduction table's verdicts are n/a where a claim depends on what this run "
+        "changes.", width=88)
 
 
 class Ledger:
