@@ -47,15 +47,15 @@ from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = [
     "LABELS", "MODEL", "NUMBER_TEXT", "PARAMETERS", "RHO_SEA_LEVEL", "DragPolar", "Flight",
-    "Glider", "Parameter", "Sailplane", "amplification_factor", "centre_of_swing",
-    "checked_kind", "checked_real", "damping_ratio", "derive_model", "describe_glide",
-    "describe_value", "eigenvalues", "equilibrium", "euler_step", "first_swing",
-    "fit_damped_oscillation", "frozen_equation", "glider_class", "halve_until",
+    "Glider", "Parameter", "Sailplane", "amplification_factor", "centre_of_swing", "checked_kind",
+    "checked_real", "damping_ratio", "derive_model", "describe_glide", "describe_value",
+    "eigenvalues", "equilibrium", "euler_step", "first_intervals", "first_swing",
+    "fit_damped_oscillation", "frozen_equation", "glider_class", "growth_rate", "halve_until",
     "height_about_descent", "jacobian", "lumped", "mark_vertical_exaggeration", "max_errors",
     "observed_order", "oscillation_period", "phugoid_period", "plot_direction_field", "plot_phase",
     "plot_stability_region", "plot_time_series", "plot_trajectory", "reference", "report_rates",
-    "rhs", "rk4_step", "simulate", "slope", "stability_limit", "stall_speed", "touchdown",
-    "turning_points", "unattended", "velocity_peaks", "wrap_angle",
+    "rhs", "rk4_step", "simulate", "slope", "stability_limit", "stall_speed", "step_difference",
+    "touchdown", "turning_points", "unattended", "velocity_peaks", "wrap_angle",
 ]
 
 
@@ -109,10 +109,14 @@ def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Calla
         unknown = set(declared) - set(signature.parameters)
         if unknown:
             raise TypeError(f"{function.__name__} has no argument {sorted(unknown)}")
+        plan = _CallPlan.of(signature, declared)
 
         @functools.wraps(function)
         def with_its_checks(*args: Any, **kwargs: Any) -> Any:
-            bound = signature.bind(*args, **kwargs)
+            if plan is not None and plan.fits(args, kwargs):
+                args, kwargs = plan.checked(args, kwargs)
+                return function(*args, **kwargs)
+            bound = signature.bind(*args, **kwargs)  # what is wrong with a call that fits not
             for name, value in bound.arguments.items():
                 if name in declared:
                     bound.arguments[name] = declared[name](name, value)
@@ -121,6 +125,58 @@ def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Calla
         return with_its_checks
 
     return decorate
+
+
+class _CallPlan(NamedTuple):
+    """Where each argument of a function is found in a call, so that a call that binds as it
+    reads is checked without ``Signature.bind`` (about ten microseconds a call: most of the
+    time of a short helper called in a loop, such as a trim's steady glide in a root search).
+    The checks run in the same order, on the same values."""
+
+    positional: tuple  # the names a caller may pass by position, in order
+    names: frozenset  # every name a caller may pass by keyword
+    required: tuple  # (position or None, name) of each argument without a default
+    checks: tuple  # (position or None, name, check) of each declared argument, in order
+
+    @classmethod
+    def of(cls, signature: inspect.Signature, declared: dict) -> _CallPlan | None:
+        """The plan of a function's signature; None for one with ``*args``, ``**kwargs`` or
+        positional-only arguments (its calls are bound by ``Signature.bind``)."""
+        kinds = {p.kind for p in signature.parameters.values()}
+        if not kinds <= {inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY}:
+            return None
+        positional = tuple(name for name, p in signature.parameters.items()
+                           if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD)
+
+        def position(name: str) -> int | None:
+            return positional.index(name) if name in positional else None
+
+        return cls(positional, frozenset(signature.parameters),
+                   tuple((position(name), name) for name, p in signature.parameters.items()
+                         if p.default is inspect.Parameter.empty),
+                   tuple((position(name), name, declared[name])
+                         for name in signature.parameters if name in declared))
+
+    def fits(self, args: tuple, kwargs: dict) -> bool:
+        """True when the call binds as it reads: no argument too many, unknown, given twice
+        or missing (any other call is bound by ``Signature.bind``, which says what is wrong)."""
+        if len(args) > len(self.positional) or not kwargs.keys() <= self.names:
+            return False
+        if kwargs and any(name in kwargs for name in self.positional[:len(args)]):
+            return False
+        return all((at is not None and at < len(args)) or name in kwargs
+                   for at, name in self.required)
+
+    def checked(self, args: tuple, kwargs: dict) -> tuple[list, dict]:
+        """The arguments after their checks, checked in the order of the signature (the
+        order of ``BoundArguments.arguments``)."""
+        args = list(args)
+        for at, name, check in self.checks:
+            if at is not None and at < len(args):
+                args[at] = check(name, args[at])
+            elif name in kwargs:
+                kwargs[name] = check(name, kwargs[name])
+        return args, kwargs
 
 
 def number(unit: str = "", **bounds: Any) -> Callable[[str, Any], float]:
@@ -340,11 +396,14 @@ def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: fl
     ((kept, 4)) and the :class:`_Stop`.
     """
     kept = array.array("d", state)  # raw doubles: a quarter of the memory of a tuple per step
+    keep, inf, isfinite = kept.extend, math.inf, math.isfinite  # looked up once, not per step
     stop, end = _Stop(n, 0, 0.0), float(n)
     for i in range(1, n + 1):
         try:
             new = step(f, state, dt)
-            _inside(new[0], new[1])
+            # _inside, written out: its call would cost a tenth of an Euler step.
+            if not (0.0 < new[0] < inf and isfinite(new[1])):
+                raise _LeftModel(new[0], new[1])
         except _LeftModel as left:
             stop, end = _Stop(i - 1, left.code, left.V), i - 1.0
             break
@@ -356,7 +415,7 @@ def _fly(step: Callable[..., tuple], f: Callable[..., Any], state: tuple, dt: fl
             break
         state = new
         if i % every == 0:
-            kept.extend(state)
+            keep(state)
     steps = np.arange(len(kept) // 4) * every
     if steps[-1] != end:
         steps = np.append(steps, end)
@@ -1066,11 +1125,17 @@ def unattended() -> bool:
 class _Watch:
     """A batch's slope (numpy), watching the states it is asked for (RK4's stages, when
     ``stages``) and each new state: member by member, the first state of a step that leaves
-    the model, in the order a single flight meets them."""
+    the model, in the order a single flight meets them.  It works on the members still
+    flying (``flying``, their places in the batch): one that stops is dropped, so that the
+    others fly on without it (a stopped member would otherwise be stepped, checked and put
+    back at every step until the end)."""
 
     def __init__(self, f: Callable[..., Any], width: int, stages: bool) -> None:
         self.f, self.stages = f, stages
-        self.alive = np.ones(width, dtype=bool)
+        self.flying = np.arange(width)
+        self._clear(width)
+
+    def _clear(self, width: int) -> None:
         self.code = np.zeros(width, dtype=np.int8)  # this step's first bad state: 1 or 2
         self.V = np.zeros(width)
         self.seen = False
@@ -1085,51 +1150,67 @@ class _Watch:
         if V.min() > 0.0 and np.isfinite(V + theta).all():
             return
         finite = np.isfinite(V) & np.isfinite(theta)
-        bad = self.alive & (self.code == 0) & ~(finite & (V > 0.0))
+        bad = (self.code == 0) & ~(finite & (V > 0.0))
         self.code[bad] = np.where(finite[bad], 1, 2)
         self.V[bad] = np.where(finite[bad], V[bad], 0.0)
         self.seen = self.seen or bool(bad.any())
 
-    def settle(self, i: int, old: tuple, new: tuple, stop: _Stop) -> tuple:
+    def settle(self, i: int, old: tuple, new: tuple, stop: _Stop, last: tuple) -> tuple:
         """Check step ``i``'s new state; a member that left the model stops at ``old`` (its
-        last valid state) and stays there."""
+        last valid state, written into ``last``, every member's at full width) and is
+        dropped.  Returns the state of the members that fly on."""
         self.note(new[0], new[1])
-        if self.seen:
-            newly = self.code > 0
-            stop.steps[newly], stop.code[newly], stop.V[newly] = i - 1, self.code[newly], \
-                self.V[newly]
-            self.alive &= ~newly
-            self.code[:], self.seen = 0, False
-        if self.alive.all():
+        if not self.seen:
             return new
-        return tuple(np.where(self.alive, a, b) for a, b in zip(new, old, strict=True))
+        left = self.code > 0
+        places = self.flying[left]
+        stop.steps[places], stop.code[places], stop.V[places] = i - 1, self.code[left], \
+            self.V[left]
+        for whole, part in zip(last, old, strict=True):
+            whole[places] = part[left]
+        on = ~left
+        self.flying = self.flying[on]
+        self._clear(self.flying.size)
+        return tuple(part[on] for part in new)
 
 
 def _fly_batch(step: Callable[..., tuple], watch: _Watch, state: tuple, dt: float, n: int,
                every: int, bar: Any = None) -> tuple[np.ndarray, np.ndarray, _Stop]:
     """The loop of :func:`_fly` for a batch: every member as it would fly alone.  The kept
-    states are written into one preallocated (kept, 4, flights) array; ``bar`` (a progress
-    bar, or None) moves every 1024 steps."""
+    states are written into one preallocated (kept, 4, flights) array, a stopped member's
+    last valid state in every row after it stopped; ``bar`` (a progress bar, or None) moves
+    every 1024 steps."""
     width = state[0].size
     steps = np.arange(0, n + 1, every)
     if steps[-1] != n:
         steps = np.append(steps, n)
     kept = np.empty((steps.size, 4, width))
     kept[0] = state
+    last = tuple(part.copy() for part in state)  # each member's latest valid state
     stop = _Stop(np.full(width, n), np.zeros(width, dtype=np.int8), np.zeros(width))
-    row = 1
+    row, moved = 1, 0
     try:
         with np.errstate(all="ignore"):
             for i in range(1, n + 1):
-                state = watch.settle(i, state, step(watch, state, dt), stop)
+                state = watch.settle(i, state, step(watch, state, dt), stop, last)
+                if not watch.flying.size:  # every member has stopped: the rest is their end
+                    kept[row:] = np.array(last)
+                    break
                 if i % every == 0 or i == n:
+                    if watch.flying.size < width:  # the stopped members' rows: their last state
+                        for whole, part in zip(last, state, strict=True):
+                            whole[watch.flying] = part
+                        state_row = last
+                    else:
+                        state_row = state
                     block = kept[row]
-                    block[0], block[1], block[2], block[3] = state  # faster than np.stack(out=)
+                    block[0], block[1], block[2], block[3] = state_row  # faster than np.stack
                     row += 1
                 if bar is not None and i % 1024 == 0:
                     bar.update(1024)
+                    moved += 1024
         if bar is not None:
-            bar.update(n % 1024)  # the steps since its last move: it ends at 100 %
+            bar.update(n - moved)  # the steps since its last move: it ends at 100 %
     finally:
         if bar is not None:
             bar.close()
@@ -1270,7 +1351,7 @@ def _solve(f: Callable[..., Any], start: list[float], t_final: float, t_eval: np
                 f"t_end = {t_final:g} s needs more than {MAX_REFERENCE_EVALUATIONS:.3g} "
                 "right-hand-side evaluations at these tolerances: use a shorter t_end"
                 + (" or looser rtol/atol" if caller == "reference" else ""))
-        V, theta, x, y = (float(c) for c in u)
+        V, theta, x, y = u.tolist()  # floats, as the slope takes them (math's functions)
         _inside(V, theta, solver=True)
         return f(V, theta, x, y)
 
@@ -1312,7 +1393,60 @@ def _solved_flight(glider: Any, start: tuple, t_end: float, t_final: float, dt: 
         code, message = 2, f"solve_ivp failed: {sol.message}"
     return _flight(glider, "dop853", start, t_end, None, None, t, states,
                    _Stop(len(sol.t) - 1, code, 0.0), message=message,
-                   evaluations=int(sol.nfev), dense=sol.sol)
+                   evaluations=int(sol.nfev), dense=_DenseOutput(sol.sol))
+
+
+class _DenseOutput:
+    """A reference's dense output, ``dense(t)`` -> the state at ``t`` [s] (shape (4,), or (4,
+    n) for n times): scipy's ``OdeSolution``, with many times evaluated at once.
+
+    scipy evaluates an array of times segment by segment, a Python loop over the solver's
+    steps and over the times (0.08 s for the 2000 s flight on the 1/64 s grid); here each
+    DOP853 segment's polynomial is evaluated for all the times at once, by the same
+    operations in the same order as scipy's ``Dop853DenseOutput``, so the values are the
+    same to the last bit (tests/test_integrators.py).
+    """
+
+    def __init__(self, solution: Any) -> None:
+        self.solution = solution
+        self._tables: tuple | None = None
+
+    def __call__(self, t: Any) -> np.ndarray:
+        t = np.asarray(t)
+        if t.ndim != 1 or not self._dop853():
+            return self.solution(t)
+        sol = self.solution
+        # Each time's segment, as OdeSolution finds it (a time on a step boundary belongs to
+        # the step before it; times outside are extrapolated from the first or last step).
+        segment = np.clip(np.searchsorted(sol.ts_sorted, t, side=sol.side) - 1, 0,
+                          sol.n_segments - 1)
+        if not sol.ascending:
+            segment = sol.n_segments - 1 - segment
+        t_old, h, y_old, F = self._table()
+        x = ((t - t_old[segment]) / h[segment])[:, None]
+        y = np.zeros((t.size, y_old.shape[1]))
+        for i in range(F.shape[1]):  # Dop853DenseOutput._call_impl, for every time at once
+            y += F[segment, F.shape[1] - 1 - i]
+            if i % 2 == 0:
+                y *= x
+            else:
+                y *= 1 - x
+        y += y_old[segment]
+        return y.T
+
+    def _dop853(self) -> bool:
+        from scipy.integrate._ivp.rk import Dop853DenseOutput
+
+        return all(type(piece) is Dop853DenseOutput for piece in self.solution.interpolants)
+
+    def _table(self) -> tuple:
+        """Each segment's start, length, start state and polynomial coefficients."""
+        if self._tables is None:
+            pieces = self.solution.interpolants
+            self._tables = (np.array([p.t_old for p in pieces]), np.array([p.h for p in pieces]),
+                            np.array([p.y_old for p in pieces]),
+                            np.array([p.F for p in pieces]))
+        return self._tables
 
 
 @dataclasses.dataclass
@@ -1867,6 +2001,71 @@ def max_errors(flight: Flight, ref: Flight) -> dict[str, float]:
             for k, name in enumerate(("V", "theta", "x", "y"))}
 
 
+@accepts(flight=_single, centre=number("m/s", above=0.0),
+         window=numbers_or_array("s", pair=True))
+def growth_rate(flight: Flight, centre: float, window: tuple[float, float] = (200.0, 1500.0)
+                ) -> float:
+    """Growth rate [1/s] of a single flight's speed swing: the slope of the least-squares
+    line through ln(V_peak - ``centre``) against the times of the speed peaks inside
+    ``window`` [s] (< 0: the swing decays; for the linearised phugoid, Re(lambda)).
+
+    ``centre`` [m/s] is the speed the swing is about, the steady glide's V_eq.  A peak no
+    more than round-off (1e-8 of ``centre``) above it is noise, not the swing: a ValueError
+    says so when fewer than two peaks in the window rise above it.
+    """
+    peaks = velocity_peaks(flight)
+    inside = (peaks.t > window[0]) & (peaks.t < window[1]) & (peaks.V - centre > 1e-8 * centre)
+    if inside.sum() < 2:
+        raise ValueError(f"flight: {inside.sum()} speed peak(s) in {window[0]:g}-{window[1]:g} s "
+                         f"rise above centre = {centre:g} m/s by more than round-off, fewer than "
+                         "the two a rate needs: the swing has died out (or is elsewhere)")
+    return float(np.polyfit(peaks.t[inside], np.log(peaks.V[inside] - centre), 1)[0])
+
+
+@accepts(flight=_single, count=number("intervals", at_least=1, whole=True))
+def first_intervals(flight: Flight, count: int = 2) -> float:
+    """Mean of the first ``count`` intervals between a single flight's speed peaks [s]: the
+    period as the report's §4.5 reads it off the first peaks (of the intervals there are,
+    when the flight has fewer than ``count + 1`` peaks; a ValueError with fewer than two).
+
+    Early on a large swing is slower than the linearised phugoid: this is the period of
+    the swing the flight starts with (:func:`oscillation_period` averages over all peaks).
+    """
+    peaks = velocity_peaks(flight).t
+    if peaks.size < 2:
+        raise ValueError(f"flight must have at least two speed peaks to time an interval; it "
+                         f"has {peaks.size} (fly longer, or start away from the equilibrium)")
+    return float(np.mean(np.diff(peaks[:int(count) + 1])))
+
+
+class StepDifference(NamedTuple):
+    """The report's step study of one equation alone: the ``coarse`` and ``fine`` runs
+    (:class:`FrozenSolution`, steps dt and dt/2), the whole ``seconds`` [s] both reach, and
+    the ``difference`` fine minus coarse there [m/s or rad]."""
+
+    coarse: FrozenSolution
+    fine: FrozenSolution
+    seconds: np.ndarray
+    difference: np.ndarray
+
+
+@accepts(glider=GLIDER, variable=one_of("V", "theta"), t_end=T_END, dt=number("s", above=0.0))
+def step_difference(glider: Any, variable: str, initial: float, frozen: float, t_end: float,
+                    dt: float) -> StepDifference:
+    """The report's error measure for a step ``dt`` [s] (its Appendices A, B): equation 2.1
+    (``variable="V"``) or 2.2 (``"theta"``) alone, the other variable held at ``frozen``,
+    flown from ``initial`` to ``t_end`` [s] by Euler at dt and at dt/2 (as
+    :func:`frozen_equation`), and the fine run minus the coarse one at every whole second
+    both reach.
+    """
+    coarse = frozen_equation(glider, variable, initial, frozen, t_end, dt)
+    fine = frozen_equation(glider, variable, initial, frozen, t_end, dt / 2)
+    seconds = np.arange(0, int(min(coarse.t[-1], fine.t[-1])) + 1)
+    difference = (fine.values[(seconds / (dt / 2)).round().astype(int)]
+                  - coarse.values[(seconds / dt).round().astype(int)])
+    return StepDifference(coarse, fine, seconds, difference)
+
+
 # 10. Refinement (the report's Chapter 6): dimensionless coefficients, a drag polar, a
 #    trimmed sailplane and touchdown.
 #: Sea-level air density of the International Standard Atmosphere [kg/m**3].
@@ -2219,6 +2418,35 @@ def checked_real(name: str, value: Any, unit: str = "", *, above: float | None =
                  whole: bool = False) -> float:
     """``value`` as a finite float, within an open (``above``) or closed lower bound and a
     closed upper one (and a whole number if ``whole``); else a ValueError naming ``name``."""
+    if isinstance(value, str):
+        raise ValueError(_not_a_real(name, value, unit, above, at_least, at_most, string=True))
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise ValueError(_not_a_real(name, value, unit, above, at_least, at_most))
+    try:
+        number = float(value)
+    except OverflowError:  # an int or Fraction beyond a float's range
+        rule = _rule(unit, above, at_least, at_most)
+        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''} within a "
+                         f"float's range (|x| < 1.8e308); got {describe_value(value)}") from None
+    if not math.isfinite(number):
+        rule = _rule(unit, above, at_least, at_most)
+        raise ValueError(f"{name} must be a finite number{f' ({rule})' if rule else ''}; "
+                         f"got {number!r}")
+    if ((above is not None and not number > above) or (at_least is not None and number < at_least)
+            or (at_most is not None and number > at_most)):
+        raise ValueError(f"{name} must be {_rule(unit, above, at_least, at_most)}; got {number:g}")
+    if whole and number != round(number):
+        rule = _rule(unit, above, at_least, at_most)
+        raise ValueError(f"{name} must be a whole number{f' ({rule})' if rule else ''}; "
+                         f"got {value!r}")
+    return number
+
+
+def _rule(unit: str, above: float | None, at_least: float | None, at_most: float | None) -> str:
+    """The range :func:`checked_real` accepts, in words ("in (0, 1e+09] s", ">= 1", "in m")
+    (written only for a message: a value that passes costs no formatting)."""
     low, open_low = (above, True) if above is not None else (at_least, False)
     if low is not None and at_most is not None:
         rule = f"in {'(' if open_low else '['}{low:g}, {at_most:g}]"
@@ -2226,32 +2454,20 @@ def checked_real(name: str, value: Any, unit: str = "", *, above: float | None =
         rule = f"{'>' if open_low else '>='} {low:g}" if low is not None else f"<= {at_most:g}"
     else:
         rule = "in" if unit else ""
-    rule = f"{rule} {unit}".strip()
-    if isinstance(value, str):
+    return f"{rule} {unit}".strip()
+
+
+def _not_a_real(name: str, value: Any, unit: str, above: float | None, at_least: float | None,
+                at_most: float | None, string: bool = False) -> str:
+    """Why ``value`` is no number: a ``string`` (with the papermill hint when it reads as
+    one), a bool or another kind of object."""
+    rule = _rule(unit, above, at_least, at_most)
+    if string:
         hint = (f"; pass the number itself (e.g. {name}={value}) -- with papermill use -p "
                 f"{name} {value}, not -r") if re.fullmatch(NUMBER_TEXT, value.strip()) else ""
-        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}, not the "
-                         f"string {value!r}{hint}")
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''}; got "
-                         f"{describe_value(value)}")
-    try:
-        number = float(value)
-    except OverflowError:  # an int or Fraction beyond a float's range
-        raise ValueError(f"{name} must be a number{f' ({rule})' if rule else ''} within a "
-                         f"float's range (|x| < 1.8e308); got {describe_value(value)}") from None
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be a finite number{f' ({rule})' if rule else ''}; "
-                         f"got {number!r}")
-    if ((above is not None and not number > above) or (at_least is not None and number < at_least)
-            or (at_most is not None and number > at_most)):
-        raise ValueError(f"{name} must be {rule}; got {number:g}")
-    if whole and number != round(number):
-        raise ValueError(f"{name} must be a whole number{f' ({rule})' if rule else ''}; "
-                         f"got {value!r}")
-    return number
+        return (f"{name} must be a number{f' ({rule})' if rule else ''}, not the string "
+                f"{value!r}{hint}")
+    return f"{name} must be a number{f' ({rule})' if rule else ''}; got {describe_value(value)}"
 
 
 def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
@@ -2267,10 +2483,13 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
         if not (np.ndim(low) == np.ndim(high) == 0 and low < high):
             raise ValueError(f"{name} must be (low, high) with low < high; got {value!r}")
         return float(low), float(high)
-    rule = f"> 0 {unit}".strip() if positive else (f"in {unit}" if unit else "")
     bounded = limit < math.inf
-    if bounded:
-        rule = f"{f'in (0, {limit:g}]' if positive else f'in [{-limit:g}, {limit:g}]'} {unit}"
+
+    def rule() -> str:  # the accepted range in words, written only for a message
+        if bounded:
+            return f"{f'in (0, {limit:g}]' if positive else f'in [{-limit:g}, {limit:g}]'} {unit}"
+        return f"> 0 {unit}".strip() if positive else (f"in {unit}" if unit else "")
+
     if isinstance(value, np.ndarray) and value.ndim == 0:  # a 0-d array is a number
         value = value[()]
     if not isinstance(value, np.ndarray | list | tuple):
@@ -2282,7 +2501,7 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
         raise ValueError(f"{name} must be a number or an array of numbers; "
                          f"got {describe_value(value)}") from None
     if array.size == 0 or array.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must hold numbers ({rule}); got {describe_value(value)}")
+        raise ValueError(f"{name} must hold numbers ({rule()}); got {describe_value(value)}")
     if array.dtype.kind != "f":
         array = array.astype(float)
     bad = ~np.isfinite(array) | (np.abs(array) > limit)
@@ -2290,7 +2509,7 @@ def _reals(name: str, value: Any, unit: str = "", *, positive: bool = False,
         bad |= array <= 0
     if bad.any():
         index = tuple(int(i[0]) for i in np.nonzero(bad))
-        raise ValueError(f"{name}{list(index)} must be a finite number ({rule}); "
+        raise ValueError(f"{name}{list(index)} must be a finite number ({rule()}); "
                          f"got {array[index]:g}")
     return array
 

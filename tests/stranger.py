@@ -432,6 +432,79 @@ def cases() -> list[dict]:
                 "oracle": f"frozen_ok(r, 'V', 20, 0, {t_end}, None)",
             }
         )
+    # step_difference: the report's step study, two frozen_equation runs
+    study = dict(variable="'theta'", initial="-0.02702", frozen="25.8", t_end="3.0", dt="0.5")
+    out += _family(
+        "step_difference",
+        "gh.step_difference(G, {variable}, {initial}, {frozen}, {t_end}, {dt})",
+        study,
+        {
+            "variable": [("'theta'", True), ("'x'", False), ("None", False)],
+            "initial": [("-0.02702", True), ("float('nan')", False), ("'0.1'", False)],
+            "frozen": [("25.8", True), ("0.0", False), ("-1.0", False), ("float('inf')", False)],
+            "t_end": [("3.0", True), ("0.0", False), ("1e300", False), ("10**400", False)],
+            "dt": [
+                ("0.5", True),
+                ("0.25", True),
+                ("None", False),
+                ("0.0", False),
+                ("5e-324", False),
+                ("4.0", False),
+                ("float('nan')", False),
+            ],
+        },
+        oracle="step_ok(r, {variable}, {initial}, {frozen}, {t_end}, {dt})",
+    )
+    for args in ("'V', 25.8, -0.02702, 3.0, 0.5", "'V', 25.8, 0.5, 30.0, 0.5"):  # the second stops
+        out.append(
+            {
+                "public": "step_difference",
+                "call": f"gh.step_difference(G, {args})",
+                "setup": "",
+                "param": "",
+                "accepted": True,
+                "value": args,
+                "oracle": f"step_ok(r, {args})",
+            }
+        )
+    # growth_rate and first_intervals: the arguments besides the flight
+    swing = "F = gh.reference(G, 55.0, -0.027, 300.0)"
+    for public, call, param, accepted, oracle in [
+        ("growth_rate", "gh.growth_rate(F, 50.83)", "", True,
+         "growth_ok(r, F, 50.83, (200.0, 1500.0))"),
+        ("growth_rate", "gh.growth_rate(F, 50.83, (0.0, 300.0))", "", True,
+         "growth_ok(r, F, 50.83, (0.0, 300.0))"),
+        ("growth_rate", "gh.growth_rate(F, 0.0)", "centre", False, ""),
+        ("growth_rate", "gh.growth_rate(F, -50.83)", "centre", False, ""),
+        ("growth_rate", "gh.growth_rate(F, float('nan'))", "centre", False, ""),
+        ("growth_rate", "gh.growth_rate(F, '50.83')", "centre", False, ""),
+        ("growth_rate", "gh.growth_rate(F, 50.83, (300.0, 0.0))", "window", False, ""),
+        ("growth_rate", "gh.growth_rate(F, 50.83, (0.0, float('inf')))", "window", False, ""),
+        ("growth_rate", "gh.growth_rate(F, 50.83, 300.0)", "window", False, ""),
+        ("growth_rate", "gh.growth_rate(F, 50.83, (400.0, 500.0))", "flight", False, ""),
+        ("growth_rate", "gh.growth_rate(gh.simulate(G, [20, 30], 0, 5, 0.5), 50.83)", "flight",
+         False, ""),
+        ("first_intervals", "gh.first_intervals(F, 1)", "", True, "intervals_ok(r, F, 1)"),
+        ("first_intervals", "gh.first_intervals(F, 50)", "", True, "intervals_ok(r, F, 50)"),
+        ("first_intervals", "gh.first_intervals(F, np.int64(3))", "", True,
+         "intervals_ok(r, F, 3)"),
+        ("first_intervals", "gh.first_intervals(F, 0)", "count", False, ""),
+        ("first_intervals", "gh.first_intervals(F, 1.5)", "count", False, ""),
+        ("first_intervals", "gh.first_intervals(F, True)", "count", False, ""),
+        ("first_intervals", "gh.first_intervals(F, 10**400)", "count", False, ""),
+        ("first_intervals", "gh.first_intervals(None)", "flight", False, ""),
+    ]:
+        out.append(
+            {
+                "public": public,
+                "call": call,
+                "setup": swing,
+                "param": param,
+                "accepted": accepted,
+                "value": call,
+                "oracle": oracle if accepted else "",
+            }
+        )
     # rhs
     out += _family(
         "rhs",
@@ -671,6 +744,8 @@ def cases() -> list[dict]:
             ("velocity_peaks", "gh.velocity_peaks(F)"),
             ("velocity_peaks", "gh.velocity_peaks(F, refine=False)"),
             ("oscillation_period", "gh.oscillation_period(F)"),
+            ("first_intervals", "gh.first_intervals(F)"),
+            ("growth_rate", "gh.growth_rate(F, 20.0, (0.0, 100.0))"),
             ("touchdown", "gh.touchdown(F, ground=-50.0)"),
             ("first_swing", "gh.first_swing(F)"),
             ("height_about_descent", "gh.height_about_descent(F)"),

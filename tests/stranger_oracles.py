@@ -4,6 +4,7 @@ digits and plain Python loops, no helper code, and the helpers the cases call by
 # The oracles zip rows of equal length, and unpack tuples by name to say what they hold.
 # ruff: noqa: B905, RUF059
 
+import itertools
 import math
 from fractions import Fraction
 
@@ -374,6 +375,10 @@ def flight_ok(public, r, F, raw):
             if not (close(tp, want_t, 1e-9, 1e-9) and close(vp, want_V, 1e-9, 1e-9)):
                 return False
         return True
+    if public == "first_intervals":
+        return intervals_ok(r, F, 2)
+    if public == "growth_rate":
+        return growth_ok(r, F, 20.0, (0.0, 100.0))
     if public == "oscillation_period":
         p = gh.velocity_peaks(F)
         return close(r, (p.t[-1] - p.t[0]) / (p.t.size - 1), 1e-12)
@@ -396,3 +401,38 @@ def flight_ok(public, r, F, raw):
         s = y[k - 1] / (y[k - 1] - y[k])
         return close(r.t, t[k - 1] + s * (t[k] - t[k - 1]), 1e-9, 1e-12)
     return r is True
+
+
+def intervals_ok(r, F, count):
+    """first_intervals: the mean of the first ``count`` gaps between the peaks, summed here."""
+    p = [float(t) for t in gh.velocity_peaks(F).t]
+    gaps = [b - a for a, b in itertools.pairwise(p)][: int(count)]
+    return close(r, math.fsum(gaps) / len(gaps), 1e-12)
+
+
+def growth_ok(r, F, centre, window):
+    """growth_rate: the least-squares slope of ln(V_peak - centre) on the peak times, written
+    out (the means, then the sums of products) over the peaks inside the window."""
+    p = gh.velocity_peaks(F)
+    keep = [(float(t), math.log(float(v) - centre)) for t, v in zip(p.t, p.V, strict=True)
+            if window[0] < t < window[1] and v - centre > 1e-8 * centre]
+    mt = math.fsum(a for a, _ in keep) / len(keep)
+    my = math.fsum(b for _, b in keep) / len(keep)
+    slope = (math.fsum((a - mt) * (b - my) for a, b in keep)
+             / math.fsum((a - mt) ** 2 for a, _ in keep))
+    return close(r, slope, 1e-8, 1e-12)
+
+
+def step_ok(r, variable, initial, frozen, t_end, dt):
+    """step_difference: the two runs are frozen_equation's at dt and dt/2, and the difference
+    is fine minus coarse at each whole second both reach."""
+    coarse = gh.frozen_equation(gh.Glider(), variable, initial, frozen, t_end, dt)
+    fine = gh.frozen_equation(gh.Glider(), variable, initial, frozen, t_end, f(dt) / 2)
+    if not (np.array_equal(r.coarse.values, coarse.values)
+            and np.array_equal(r.fine.values, fine.values)):
+        return False
+    reached = min(float(coarse.t[-1]), float(fine.t[-1]))
+    seconds = list(range(int(reached) + 1))
+    want = [fine.values[round(k / (f(dt) / 2))] - coarse.values[round(k / f(dt))]
+            for k in seconds]
+    return list(r.seconds) == seconds and list(r.difference) == want

@@ -1,5 +1,6 @@
 """Peaks, periods, angle wrapping and plot helpers."""
 
+import dataclasses
 import math
 
 import matplotlib.pyplot as plt
@@ -157,3 +158,73 @@ def test_centre_of_swing_is_the_fitted_centre_not_the_window_mean(glider):
     assert centre.mean == pytest.approx(values[window].mean(), rel=1e-15)
     assert centre.mean != pytest.approx(7.0, abs=1e-3)  # the decay biases the plain mean
     assert gh.centre_of_swing(t, np.full_like(t, 2.0), glider).fit is None
+
+
+def test_growth_rate_of_a_small_swing_is_the_real_part_of_the_eigenvalue(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    flight = gh.reference(glider, 1.01 * V_eq, theta_eq, 1500.0)
+    rate = gh.growth_rate(flight, V_eq, (0.0, 1500.0))
+    assert rate == pytest.approx(gh.eigenvalues(glider)[0].real, rel=1e-3)
+
+
+def test_growth_rate_of_euler_beyond_its_limit_is_positive(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    flight = gh.simulate(glider, 1.01 * V_eq, theta_eq, 1000.0, 0.25)  # limit: 0.21 s
+    lam = gh.eigenvalues(glider)[0]
+    linear = math.log(abs(1 + 0.25 * lam)) / 0.25  # Euler's own growth, 1/s
+    assert gh.growth_rate(flight, V_eq, (0.0, 500.0)) == pytest.approx(linear, rel=0.05)
+
+
+def test_growth_rate_says_when_the_swing_has_died_out(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    steady = gh.simulate(glider, V_eq, theta_eq, 500.0, 0.25)  # no swing: peaks of round-off
+    with pytest.raises(ValueError, match=r"flight: 0 speed peak.*the swing has died out"):
+        gh.growth_rate(steady, V_eq)
+    with pytest.raises(ValueError, match=r"window must be \(low, high\) with low < high"):
+        gh.growth_rate(steady, V_eq, (1500.0, 200.0))
+
+
+def test_first_intervals_of_a_small_swing_are_the_phugoid_period(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    flight = gh.reference(glider, 1.001 * V_eq, theta_eq, 120.0)
+    assert gh.first_intervals(flight) == pytest.approx(gh.phugoid_period(glider), rel=1e-4)
+    peaks = gh.velocity_peaks(flight).t
+    assert gh.first_intervals(flight, 1) == peaks[1] - peaks[0]
+
+
+def test_first_intervals_of_a_large_swing_are_longer_than_the_linear_period(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    flight = gh.reference(glider, 1.5 * V_eq, theta_eq, 120.0)
+    assert gh.first_intervals(flight) > 1.005 * gh.phugoid_period(glider)  # 23.17 s, 23.03 s
+
+
+def test_first_intervals_need_two_peaks(glider):
+    V_eq, theta_eq = gh.equilibrium(glider)
+    short = gh.simulate(glider, 1.01 * V_eq, theta_eq, 30.0, 0.25)  # one peak in 30 s
+    with pytest.raises(ValueError, match="flight must have at least two speed peaks"):
+        gh.first_intervals(short)
+    with pytest.raises(ValueError, match="count must be a whole number"):
+        gh.first_intervals(short, 1.5)
+
+
+def test_step_difference_is_fine_minus_coarse_at_whole_seconds(glider):
+    study = gh.step_difference(glider, "theta", -0.02702, 25.8, 20.0, 1 / 32)
+    coarse = gh.frozen_equation(glider, "theta", -0.02702, 25.8, 20.0, 1 / 32)
+    fine = gh.frozen_equation(glider, "theta", -0.02702, 25.8, 20.0, 1 / 64)
+    assert list(study.seconds) == list(range(21))
+    assert np.array_equal(study.coarse.values, coarse.values)
+    assert np.array_equal(study.difference, fine.values[::64] - coarse.values[::32])
+
+
+def test_step_difference_halves_with_the_step_as_euler_is_first_order(glider):
+    largest = [np.abs(gh.step_difference(glider, "theta", -0.02702, 25.8, 200.0, dt).difference)
+               .max() for dt in (1 / 32, 1 / 64)]
+    assert largest[1] / largest[0] == pytest.approx(0.5, rel=0.02)
+
+
+def test_step_difference_ends_where_a_run_stops(glider):
+    # The report's text's angle, +0.02702 rad held with C_D = 1.15 kg/m: the speed reaches zero.
+    climb = gh.step_difference(dataclasses.replace(glider, CD=1.15), "V", 25.8, 0.02702, 200.0,
+                               0.5)
+    assert climb.fine.status == "zero_speed"
+    assert climb.seconds[-1] == int(min(climb.coarse.t[-1], climb.fine.t[-1]))

@@ -86,3 +86,29 @@ def test_numpy_scalars_are_numbers(glider):
 def test_glider_is_frozen(glider):
     with pytest.raises(AttributeError):
         glider.CD = 1.0
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda g: gh.simulate(g, 5.0), "missing a required argument: 'theta0'"),
+    (lambda g: gh.simulate(g, 5.0, -0.2, 10.0, 0.1, "euler", 0.0, 0.0, 5),
+     "too many positional arguments"),
+    (lambda g: gh.simulate(g, 5.0, -0.2, 10.0, 0.1, V0=3.0), "multiple values for argument 'V0'"),
+    (lambda g: gh.simulate(g, 5.0, -0.2, 10.0, 0.1, bogus=1), "unexpected keyword argument"),
+    (lambda g: gh.reference(g, 5.0, -0.2, 10.0, 1.0), "too many positional arguments"),
+])
+def test_a_call_that_does_not_bind_is_a_type_error_that_says_why(glider, call, message):
+    with pytest.raises(TypeError, match=message):
+        call(glider)
+
+
+def test_an_argument_is_checked_however_it_is_passed(glider):
+    by_position = gh.simulate(glider, 5.0, -0.2, 1.0, 0.25, "rk4")
+    by_keyword = gh.simulate(theta0=-0.2, V0=5.0, dt=0.25, t_end=1.0, method="rk4",
+                             glider=glider)
+    assert np.array_equal(by_position.V, by_keyword.V)
+    for call in (lambda: gh.simulate(glider, 5.0, -0.2, 1.0, -0.25),
+                 lambda: gh.simulate(glider, 5.0, -0.2, 1.0, dt=-0.25)):
+        with pytest.raises(ValueError, match=r"dt must be > 0 s; got -0.25"):
+            call()
+    with pytest.raises(ValueError, match=r"V0 must be a number \(> 0 m/s\), not the string '5'"):
+        gh.simulate(glider, "5", -0.2, 1.0, dt="x")  # the first bad argument, as declared

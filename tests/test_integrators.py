@@ -247,3 +247,52 @@ def test_a_step_beyond_the_stability_limit_says_so_in_the_message(glider):
     assert "the method's, not the model's" in huge.message
     batch = gh.simulate(glider, [30.0, 20.0], -0.1, 100.0, 1.1 * limit)
     assert all("stability limit" in message for message in batch.message)
+
+
+@pytest.mark.parametrize("ground", [None, 0.0])
+def test_dense_output_at_many_times_is_scipys_to_the_last_bit(glider, ground):
+    # The reference evaluates many times at once; scipy's OdeSolution, time by time segment.
+    flight = gh.reference(glider, 60.0, 0.0, 400.0, y0=500.0, ground=ground)
+    scipy_solution = flight.dense.solution
+    rng = np.random.default_rng(2017)
+    end = float(flight.t[-1])
+    for times in (np.arange(0.0, end, 1 / 64), flight.t, rng.uniform(-5.0, end + 5.0, 999),
+                  np.sort(rng.uniform(0.0, end, 50))[::-1], np.array([end])):
+        assert np.array_equal(flight.dense(times), scipy_solution(times))
+    for time in (0.0, float(flight.t[7]), end / 3):
+        assert np.array_equal(flight.dense(time), scipy_solution(time))
+
+
+def test_batch_whose_members_all_stop_keeps_each_last_state(glider):
+    # Both climb straight up slowly and stop, at different steps; the rest of the batch's rows
+    # hold each one's last valid state, as a member they are what a separate run gives.
+    V0, theta0 = np.array([2.0, 3.0]), np.array([math.pi / 2, 1.4])
+    batch = gh.simulate(glider, V0, theta0, 30.0, 1 / 16, sample_every=3)
+    assert list(batch.status) == ["zero_speed", "zero_speed"]
+    assert batch.steps[0] != batch.steps[1]
+    for index in range(2):
+        alone = gh.simulate(glider, V0[index], theta0[index], 30.0, 1 / 16, sample_every=3)
+        member = batch.member(index)
+        assert member.message == alone.message
+        for name in ("t", "V", "theta", "x", "y"):
+            assert np.array_equal(getattr(member, name), getattr(alone, name)), name
+        beneath = np.ma.getdata(batch.V)[batch.t > alone.t[-1], index]
+        assert beneath.size and (beneath == alone.V[-1]).all()
+    assert np.array_equal(batch.final[:, 0], gh.simulate(glider, 2.0, math.pi / 2, 30.0,
+                                                         1 / 16).final)
+
+
+def test_batch_with_members_that_stop_and_diverge_equals_separate_runs():
+    glider = gh.Glider(CD=0.0, CL=1e-3, m=1e-3)  # a start at 1e200 m/s overflows in a step
+    starts = [(1e200, 0.0), (30.0, 0.1), (2.0, math.pi / 2), (20.0, -0.3)]
+    V0, theta0 = (np.array(column) for column in zip(*starts, strict=True))
+    for method in ("euler", "rk4"):
+        batch = gh.simulate(glider, V0, theta0, 10.0, 0.01, method, sample_every=4)
+        assert batch.status[0] == "diverged"
+        for index, (V_start, theta_start) in enumerate(starts):
+            alone = gh.simulate(glider, V_start, theta_start, 10.0, 0.01, method,
+                                sample_every=4)
+            member = batch.member(index)
+            assert (member.status, member.message) == (alone.status, alone.message)
+            for name in ("t", "V", "theta", "x", "y"):
+                assert np.array_equal(getattr(member, name), getattr(alone, name)), name
