@@ -109,10 +109,13 @@ def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Calla
         unknown = set(declared) - set(signature.parameters)
         if unknown:
             raise TypeError(f"{function.__name__} has no argument {sorted(unknown)}")
-        plan = _CallPlan.of(signature, declared)
+        plans: list = []  # the call plan, made at the first call (:class:`_CallPlan`, section 12)
 
         @functools.wraps(function)
         def with_its_checks(*args: Any, **kwargs: Any) -> Any:
+            if not plans and "_CallPlan" in globals():  # not yet while the module loads
+                plans.append(_CallPlan.of(signature, declared))
+            plan = plans[0] if plans else None
             if plan is not None and plan.fits(args, kwargs):
                 args, kwargs = plan.checked(args, kwargs)
                 return function(*args, **kwargs)
@@ -125,58 +128,6 @@ def accepts(**declared: Callable[[str, Any], Any]) -> Callable[[Callable], Calla
         return with_its_checks
 
     return decorate
-
-
-class _CallPlan(NamedTuple):
-    """Where each argument of a function is found in a call, so that a call that binds as it
-    reads is checked without ``Signature.bind`` (about ten microseconds a call: most of the
-    time of a short helper called in a loop, such as a trim's steady glide in a root search).
-    The checks run in the same order, on the same values."""
-
-    positional: tuple  # the names a caller may pass by position, in order
-    names: frozenset  # every name a caller may pass by keyword
-    required: tuple  # (position or None, name) of each argument without a default
-    checks: tuple  # (position or None, name, check) of each declared argument, in order
-
-    @classmethod
-    def of(cls, signature: inspect.Signature, declared: dict) -> _CallPlan | None:
-        """The plan of a function's signature; None for one with ``*args``, ``**kwargs`` or
-        positional-only arguments (its calls are bound by ``Signature.bind``)."""
-        kinds = {p.kind for p in signature.parameters.values()}
-        if not kinds <= {inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY}:
-            return None
-        positional = tuple(name for name, p in signature.parameters.items()
-                           if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD)
-
-        def position(name: str) -> int | None:
-            return positional.index(name) if name in positional else None
-
-        return cls(positional, frozenset(signature.parameters),
-                   tuple((position(name), name) for name, p in signature.parameters.items()
-                         if p.default is inspect.Parameter.empty),
-                   tuple((position(name), name, declared[name])
-                         for name in signature.parameters if name in declared))
-
-    def fits(self, args: tuple, kwargs: dict) -> bool:
-        """True when the call binds as it reads: no argument too many, unknown, given twice
-        or missing (any other call is bound by ``Signature.bind``, which says what is wrong)."""
-        if len(args) > len(self.positional) or not kwargs.keys() <= self.names:
-            return False
-        if kwargs and any(name in kwargs for name in self.positional[:len(args)]):
-            return False
-        return all((at is not None and at < len(args)) or name in kwargs
-                   for at, name in self.required)
-
-    def checked(self, args: tuple, kwargs: dict) -> tuple[list, dict]:
-        """The arguments after their checks, checked in the order of the signature (the
-        order of ``BoundArguments.arguments``)."""
-        args = list(args)
-        for at, name, check in self.checks:
-            if at is not None and at < len(args):
-                args[at] = check(name, args[at])
-            elif name in kwargs:
-                kwargs[name] = check(name, kwargs[name])
-        return args, kwargs
 
 
 def number(unit: str = "", **bounds: Any) -> Callable[[str, Any], float]:
@@ -2555,3 +2506,55 @@ def _check_fields(obj: Any) -> None:
     """Each field of a frozen dataclass through the check its class declares (``_accepts``)."""
     for name, check in obj._accepts.items():
         object.__setattr__(obj, name, check(name, getattr(obj, name)))
+
+
+class _CallPlan(NamedTuple):
+    """Where each argument of a function is found in a call, so that a call that binds as it
+    reads is checked without ``Signature.bind`` (about ten microseconds a call: most of the
+    time of a short helper called in a loop, such as a trim's steady glide in a root search).
+    The checks run in the same order, on the same values."""
+
+    positional: tuple  # the names a caller may pass by position, in order
+    names: frozenset  # every name a caller may pass by keyword
+    required: tuple  # (position or None, name) of each argument without a default
+    checks: tuple  # (position or None, name, check) of each declared argument, in order
+
+    @classmethod
+    def of(cls, signature: inspect.Signature, declared: dict) -> _CallPlan | None:
+        """The plan of a function's signature; None for one with ``*args``, ``**kwargs`` or
+        positional-only arguments (its calls are bound by ``Signature.bind``)."""
+        kinds = {p.kind for p in signature.parameters.values()}
+        if not kinds <= {inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY}:
+            return None
+        positional = tuple(name for name, p in signature.parameters.items()
+                           if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD)
+
+        def position(name: str) -> int | None:
+            return positional.index(name) if name in positional else None
+
+        return cls(positional, frozenset(signature.parameters),
+                   tuple((position(name), name) for name, p in signature.parameters.items()
+                         if p.default is inspect.Parameter.empty),
+                   tuple((position(name), name, declared[name])
+                         for name in signature.parameters if name in declared))
+
+    def fits(self, args: tuple, kwargs: dict) -> bool:
+        """True when the call binds as it reads: no argument too many, unknown, given twice
+        or missing (any other call is bound by ``Signature.bind``, which says what is wrong)."""
+        if len(args) > len(self.positional) or not kwargs.keys() <= self.names:
+            return False
+        if kwargs and any(name in kwargs for name in self.positional[:len(args)]):
+            return False
+        return all((at is not None and at < len(args)) or name in kwargs
+                   for at, name in self.required)
+
+    def checked(self, args: tuple, kwargs: dict) -> tuple[list, dict]:
+        """The arguments after their checks, checked in the order of the signature (the
+        order of ``BoundArguments.arguments``)."""
+        args = list(args)
+        for at, name, check in self.checks:
+            if at is not None and at < len(args):
+                args[at] = check(name, args[at])
+            elif name in kwargs:
+                kwargs[name] = check(name, kwargs[name])
+        return args, kwargs
