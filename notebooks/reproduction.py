@@ -89,9 +89,12 @@ PRECISION_RULE = (
 #: "how-to-read"): what the columns hold, the verdict words and the agreement rule.
 HOW_TO_READ = (
     "**How to read the reproduction tables.** Each row holds a printed value (*report*) and two "
-    "of ours. *Ours* computes the claimed quantity the report's way (its method and step, where "
-    "it has one), unless the row's note begins \"ours:\", which says what it is instead; "
-    "*converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": nothing to "
+    "of ours. *Ours* (the report's method) follows the report's own procedure as the report "
+    "describes it -- its count, its MathCAD sheet, its step -- never a choice of ours; each row "
+    "names that procedure (\"the report's procedure:\", with the section and the report's "
+    "words), and where the procedure is too coarse to fail, the note says how coarse. Where "
+    "ours is not the claimed quantity, the row's note says what it is (\"ours:\"). "
+    "*Converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": nothing to "
     "compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — explained* "
     "(it does not, and the cause says why: a computation that reproduces the printed value from "
     "something other than that value, ending \"gives\" the value it gets, or an artefact of the "
@@ -182,8 +185,9 @@ class Claim:
     ``converged`` [unit], ``method_verdict`` and ``model_verdict`` (from :data:`VERDICTS`),
     their ``cause``, a ``question`` the report leaves open, a ``note``, the ``source`` of
     the printed value (one of :data:`SOURCES`), where the verdicts alone do not say what
-    the finding is, its ``kind`` (one of :data:`KINDS`), and ``ours``: what our numbers are
-    when they are not the claimed quantity computed the report's way.
+    the finding is, its ``kind`` (one of :data:`KINDS`), ``ours``: what our numbers are
+    when they are not the claimed quantity computed the report's way, and the ``procedure``
+    of the report that the method column follows (its section and words).
     """
 
     id: str
@@ -202,6 +206,7 @@ class Claim:
     source: str = "report"
     kind: str = ""
     ours: str = ""
+    procedure: str = ""
 
     def __post_init__(self) -> None:
         checked_kind("kind", self.kind, ("", *KINDS))
@@ -255,7 +260,9 @@ class Claim:
     def remarks(self) -> str:
         """What ours is (when not the report's way), the cause, the open question, the note and
         whether the test is weak, as the tables show them."""
-        return "; ".join(filter(None, (self.ours and f"ours: {self.ours}", self.cause,
+        return "; ".join(filter(None, (self.procedure and
+                                       f"the report's procedure: {self.procedure}",
+                                       self.ours and f"ours: {self.ours}", self.cause,
                                        self.question and f"open: {self.question}", self.note,
                                        self.weak())))
 
@@ -342,7 +349,8 @@ class Ledger:
             model_explained: tuple[float, str] | None = None, ruled_out: str = "",
             inconsistent: str = "", about_method: bool = False, given: str = "",
             question: str = "", note: str = "", applies: bool | None = None,
-            source: str = "report", kind: str = "", ours: str = "") -> None:
+            source: str = "report", kind: str = "", ours: str = "",
+            procedure: str = "") -> None:
         """Add a claim; both verdicts are computed here by :data:`PRECISION_RULE`.
 
         ``report``: the value as printed ("50.83", "about 900", "<= 0.1", "36–38.5"), None
@@ -356,10 +364,13 @@ class Ledger:
         is an input of ours (both "n/a").  ``applies`` overrides the parameter comparison for
         a claim that rests on fewer parameters.  ``source``: :data:`SOURCES`; ``kind``: what
         the finding is when its verdicts do not say (:data:`KINDS`); ``ours``: what ours is
-        when it is not the claimed quantity computed the report's way.
+        when it is not the claimed quantity computed the report's way; ``procedure``: the
+        report's own procedure the method column follows, with its section and words (every
+        row names one).
         """
         texts = dict(id=id, section=section, claim=claim, unit=unit, note=note, given=given,
-                     ruled_out=ruled_out, inconsistent=inconsistent, question=question, ours=ours)
+                     ruled_out=ruled_out, inconsistent=inconsistent, question=question, ours=ours,
+                     procedure=procedure)
         for name, text in (*texts.items(), ("source", source)):
             checked_kind(name, text, SOURCES if name == "source" else str, "a string")
         limits = None if report is None else agreement(report)
@@ -377,7 +388,7 @@ class Ledger:
         self.rows = [r for r in self.rows if r.id != id] + [Claim(
             id, section, claim, unit, report if applies else None,
             limits.rule if limits and applies else "", method, converged, *verdicts, causes,
-            question, note, source, kind, ours)]
+            question, note, source, kind, ours, procedure)]
 
     def counts(self) -> dict[str, dict[str, int]]:
         """Number of rows per verdict, for each of the two verdicts."""

@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import re
 from pathlib import Path
 
 import nbformat
@@ -102,7 +103,7 @@ def test_save_writes_the_rows_with_the_documented_keys(tmp_path, monkeypatch):
                                                                      "differs — explained")
     assert {"id", "section", "claim", "unit", "report", "rule", "method", "converged",
             "method_verdict", "model_verdict", "cause", "question", "note",
-            "source", "kind", "ours"} == set(rows[0])
+            "source", "kind", "ours", "procedure"} == set(rows[0])
 
 
 def test_text_and_markdown_show_the_rule_and_every_row():
@@ -276,3 +277,23 @@ def test_each_stored_chapter_says_first_that_it_is_the_reports_case():
         printed = next("".join(o.get("text", "") for o in c.outputs) for c in cells
                        if c.cell_type == "code" and any(o.get("text") for o in c.outputs))
         assert printed.startswith("This run is the report's case"), path.stem
+
+
+def stored_rows():
+    """Every reproduction table row the chapters store (as displayed), as (notebook, row)."""
+    for path in sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("0*.ipynb")):
+        for cell in nbformat.read(path, as_version=4).cells:
+            for output in cell.get("outputs", []):
+                for row in output.get("data", {}).get(rp.LEDGER_MIME, []):
+                    yield path.stem, row
+
+
+def test_every_row_names_the_reports_procedure_its_method_column_follows():
+    """The column rule: 'the report's method' is the report's own procedure as it describes
+    it (its section and words), never a choice of ours; a row that names none fails."""
+    rows = list(stored_rows())
+    assert len(rows) >= 70
+    named = re.compile(r"the report's procedure: [^;]*(§|Appendix|Table|Figure)")
+    unnamed = [f"{notebook} {row['id']}" for notebook, row in rows
+               if not named.search(row["cause and note"])]
+    assert not unnamed, f"rows without the report's procedure (section and words): {unnamed}"

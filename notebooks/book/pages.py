@@ -92,9 +92,9 @@ FINDINGS = (
       "report computed it (MathCAD typed sqrt(m g) as a 7-digit literal): redone with that "
       "literal, the printed value comes back to all its digits")),
     ("The report's own slips", "report",
-     ("a unit or a conversion slipped: redone with the slip the printed value comes back, or "
-      "the printed value contradicts the report's own data; ours is the value without the "
-      "slip")),
+     ("a unit, a conversion or a copied result slipped: redone with the slip (or with the run "
+      "the result was copied from) the printed value comes back, or the printed value "
+      "contradicts the report's own data; ours is the value without the slip")),
     ("A claim about the method that fails", "report",
      ("a step the report chose does not do what the report says it does (on the coupled "
       "system, or across the C_L it uses); the computation shows why")),
