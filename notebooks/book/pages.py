@@ -90,7 +90,8 @@ FINDINGS = (
     ("Right but for the last digits, which are MathCAD's literal", "report",
      ("the model gives the printed value except in its last digits, which come from how the "
       "report computed it (MathCAD typed sqrt(m g) as a 7-digit literal): redone with that "
-      "literal, the printed value comes back to all its digits")),
+      "literal in double precision, the printed value comes back to 15-17 of MathCAD's 20 "
+      "digits, all that a double holds")),
     ("The report's own slips", "report",
      ("a unit, a conversion or a copied result slipped: redone with the slip (or with the run "
       "the result was copied from) the printed value comes back, or the printed value "
