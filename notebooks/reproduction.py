@@ -97,8 +97,8 @@ HOW_TO_READ = (
     "*Converged* computes it from the model solved to a tolerance of 1e-12 (\"-\": nothing to "
     "compute). Each of the two gets a verdict: *reproduced* (it agrees); *differs — explained* "
     "(it does not, and the cause says why: a computation that reproduces the printed value from "
-    "something other than that value, ending \"gives\" the value it gets, or an artefact of the "
-    "report's method, which gives it); *differs — unexplained* (the note says what was ruled "
+    "something other than that value, ending \"gives\" the value it gets, or digits of the "
+    "report's method, which gives them, its error included); *differs — unexplained* (the note says what was ruled "
     "out); *report inconsistent* (the report contradicts itself, so no value can agree); *n/a* "
     "(nothing to compare: not the report's parameters, an input, nothing printed, or - in the "
     "model column - a claim about the method, such as a step size, which the model does not "
@@ -462,9 +462,10 @@ def _verdicts(limits: Agreement | None, method: float | None, converged: float |
         elif limits.low <= value <= limits.high:
             verdict, cause = "reproduced", ""
         elif is_model and method_agrees and not model_explained:  # the method's own artefact
-            verdict, cause = "differs — explained", (f"an artefact of {method_name}: that method "
-                                                     "gives the printed value, the converged "
-                                                     "solution does not")
+            verdict, cause = "differs — explained", (f"the printed digits are {method_name}'s: "
+                                                     "that method gives them, its error "
+                                                     "included, and the converged solution "
+                                                     "does not")
         elif reason is not None and limits.low <= reason[0] <= limits.high:
             verdict = "differs — explained"
             cause = f"{reason[1]}: gives {limits.shown(reason[0])} {unit}"

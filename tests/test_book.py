@@ -417,7 +417,7 @@ def test_the_conclusions_hold_each_source_in_its_own_sections():
     assert listed == {
         "report-right": "The report is right",
         "report-wrong": "The report differs from the model, and why",
-        "report-euler": "An artefact of Euler at 1/64 s",
+        "report-euler": "Euler's digits, printed as the model's",
         "report-contradicts": "The report contradicts itself",
         "report-open": "Questions the report leaves open",
         "report-input": "Not findings: our inputs, and claims with nothing printed",

@@ -52,7 +52,7 @@ def test_method_verdicts(ours, verdict):
 def test_both_verdicts_and_the_euler_artefact():
     row = added("P1V", "4.5", "peak", "m/s", "82.9064880", 82.90648801, 82.7511)
     assert (row.method_verdict, row.model_verdict) == ("reproduced", "differs — explained")
-    assert row.cause.startswith("an artefact of Euler")
+    assert row.cause.startswith("the printed digits are Euler")
     assert row.verdict_text("model") == "differs — explained (-0.155 m/s)"
 
 
@@ -178,7 +178,7 @@ def test_a_model_explanation_of_its_own_is_not_called_an_artefact_of_the_method(
     row = added("P0", "4.5", "period", "s", "about 23.3", 23.33, 23.354,
                 model_explained=(23.33, "the count is too coarse"))
     assert (row.method_verdict, row.model_verdict) == ("reproduced", "differs — explained")
-    assert "artefact" not in row.cause and "model: the count is too coarse" in row.cause
+    assert "digits are" not in row.cause and "model: the count is too coarse" in row.cause
 
 
 def test_a_glider_with_one_more_parameter_is_not_the_reports_case():

@@ -101,8 +101,9 @@ FINDINGS = (
       "system, or across the C_L it uses); the computation shows why")),
     ("The report differs from the model, and why", "report",
      "the model does not give the printed value; the cause"),
-    ("An artefact of Euler at 1/64 s", "report",
-     "the report's method gives the printed value, the converged solution does not"),
+    ("Euler's digits, printed as the model's", "report",
+     ("the report's method gives the printed value to every digit, the converged solution does "
+      "not: the report prints digits of Euler's error (false precision), not a wrong number")),
     ("The report contradicts itself", "report", "two places of the report give different values"),
     ("Questions the report leaves open", "report", "what the report does not define or decide"),
     ("Published data against our refinement", "published",
@@ -133,7 +134,7 @@ def finding(row: dict) -> str:
         return FINDINGS[9][0]
     if method == "reproduced" and model in ("reproduced", "n/a"):
         return FINDINGS[0][0]
-    if model.startswith("differs") and method == "reproduced" and "an artefact of" in row["cause"]:
+    if model.startswith("differs") and method == "reproduced" and "digits are" in row["cause"]:
         return FINDINGS[5][0]
     if model.startswith("differs"):
         return FINDINGS[4][0]
@@ -171,16 +172,15 @@ KEY_FINDINGS = (
         f"'maximum' C_L of {D5['report'].removeprefix('about ')} kg/m is a dimensionless "
         f"c_L,max quoted as kg/m (times 1/2 rho S it is {_shown(D5)}), which the report's own "
         "typical speed contradicts.")),
-    (("S6c", "S9", "S10", "S11"), "method", lambda S6c, S9, S10, S11: (
-        f"The steps fail on the coupled flight: the speed study's 1/4 s is beyond Euler's "
-        f"stability limit on the phugoid (its V error {_shown(S6c)}, against 0.1 m/s), and the "
-        f"report's 1/64 s misses its own targets ({_shown(S9)} and {_shown(S10)} against 0.1 "
-        f"m/s and 0.001 rad); Euler needs 1/{1 / S11['method']:.0f} s.")),
+    (("S9", "S10"), "method", lambda S9, S10: (
+        f"The step fails on the coupled flight: the report's 1/64 s misses its own targets "
+        f"({_shown(S9)} and {_shown(S10)} against 0.1 m/s and 0.001 rad).")),
     (("P1V", "P2V", "P3V"), "model", lambda *peaks: (
-        "§4.5's velocity peaks are Euler's: Euler at 1/64 s gives the printed digits, the "
-        "converged flight's peaks are lower by "
+        "§4.5 prints Euler's velocity peaks to 7 decimals, and Euler at 1/64 s gives every "
+        "printed digit; the converged flight's peaks are lower by "
         f"{_off(peaks[0], 'converged').lstrip('-')} to {_off(peaks[-1], 'converged').lstrip('-')}"
-        " — artefacts of the method, not the model.")),
+        ": the report's digits carry Euler's error, false precision rather than a wrong "
+        "number.")),
     (("S3b",), "method", lambda S3b: (
         "§3.1.1 sizes the step on a false premise: the largest C_L does not give the largest "
         f"angle error, the smallest does ({_shown(S3b)}, above the 0.001 rad target), so its "
