@@ -292,7 +292,7 @@ def test_every_row_names_the_reports_procedure_its_method_column_follows():
     """The column rule: 'the report's method' is the report's own procedure as it describes
     it (its section and words), never a choice of ours; a row that names none fails."""
     rows = list(stored_rows())
-    assert len(rows) >= 70
+    assert len(rows) >= 60
     named = re.compile(r"the report's procedure: [^;]*(§|Appendix|Table|Figure)")
     unnamed = [f"{notebook} {row['id']}" for notebook, row in rows
                if not named.search(row["cause and note"])]

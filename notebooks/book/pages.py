@@ -108,7 +108,7 @@ FINDINGS = (
     ("Questions the report leaves open", "report", "what the report does not define or decide"),
     ("Published data against our refinement", "published",
      ("not findings about the report: the refined model of 5 · Refinement (a drag polar fitted "
-      "to Table 2.1's L/D = 37) against the manufacturer's and XCSoar's figures for the real "
+      "to Table 2.1's L/D = 37) against XCSoar's published polar of the real "
       "Standard Cirrus, with the relative difference and what is left to explain it")),
     ("Not findings: our inputs, and claims with nothing printed", "report",
      "claims with no verdict to sort: an input of ours, or nothing the report prints"),
