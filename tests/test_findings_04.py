@@ -56,9 +56,6 @@ def test_differs_from_the_model_names_the_model():
         assert not CHANGES_AN_INPUT.search(cause), f"{row['id']}: its cause changes an input"
 
 
-@pytest.mark.xfail(strict=True, reason="book.pages.finding honours a kind only where the method "
-                   "verdict differs; J1-J4 now reproduce by the report's method (its sheet "
-                   "redone) and differ in the model column only")
 def test_a_row_with_a_kind_sorts_into_its_section():
     misplaced = [row["id"] for row in stored_rows() if row["kind"] and differs(row)
                  and pages.finding(row) != pages.KIND_SECTIONS[row["kind"]]]

@@ -124,7 +124,7 @@ def finding(row: dict) -> str:
     method, model = row["method_verdict"], row["model_verdict"]
     if row.get("source", "report") == "published":
         return FINDINGS[8][0]
-    if row.get("kind") and _differs(method):  # what kind of finding it is
+    if row.get("kind") and (_differs(method) or _differs(model)):  # what kind of finding
         return KIND_SECTIONS[row["kind"]]
     if "report inconsistent" in (method, model):
         return FINDINGS[6][0]
