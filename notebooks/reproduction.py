@@ -448,10 +448,10 @@ def _verdicts(limits: Agreement | None, method: float | None, converged: float |
     """The two verdicts of a claim and their causes, by :data:`PRECISION_RULE`."""
     if not applies:
         return ["n/a", "n/a"], "the run does not use the report's parameters"
+    if inconsistent and not given:  # a contradiction needs no one printed value to be one
+        return ["report inconsistent"] * 2, inconsistent
     if limits is None or given:
         return ["n/a", "n/a"], given or "nothing printed to compare with"
-    if inconsistent:
-        return ["report inconsistent"] * 2, inconsistent
     method_agrees = method is not None and limits.low <= method <= limits.high
     verdicts, causes = [], []
     for value, is_model in ((method, False), (converged, True)):

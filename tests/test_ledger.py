@@ -297,3 +297,10 @@ def test_every_row_names_the_reports_procedure_its_method_column_follows():
     unnamed = [f"{notebook} {row['id']}" for notebook, row in rows
                if not named.search(row["cause and note"])]
     assert not unnamed, f"rows without the report's procedure (section and words): {unnamed}"
+
+
+def test_a_contradiction_needs_no_printed_value():
+    """The report contradicts itself whether or not it prints one number for the claim."""
+    row = added("Q1", "4.7", "one set of starts", "-", None, 3.0, inconsistent="three differ")
+    assert (row.method_verdict, row.model_verdict) == ("report inconsistent",) * 2
+    assert row.report is None

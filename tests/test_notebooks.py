@@ -375,3 +375,24 @@ def test_a_plain_papermill_run_passes_every_explorer(tmp_path):
                                    execution_timeout=60)
     out = nbformat.read(tmp_path / "out.ipynb", as_version=4)
     assert any("drawn 1.0" in output.get("text", "") for output in out.cells[0].outputs)
+
+
+def test_no_ledger_id_or_build_machinery_in_what_a_student_reads():
+    """The chapters' prose names claims by what they say, not by the reproduction table's ids,
+    and says nothing of how the project tests itself (HTML comments, cross-reference roles and
+    code spans, which a student does not read as prose, are left out)."""
+    expected = json.loads(EXPECTED_VERDICTS.read_text(encoding="utf-8"))
+    ids = {claim for chapter in expected.values() if isinstance(chapter, dict)
+           for claim in chapter}
+    machinery = re.compile(r"\b(make test|nbval|pytest|round-off probe|expected_verdicts|CI)\b")
+    found = []
+    for path in NOTEBOOKS:
+        for k, cell in enumerate(nbformat.read(path, as_version=4).cells):
+            if cell.cell_type != "markdown":
+                continue
+            text = re.sub(r"<!--.*?-->", "", cell.source, flags=re.DOTALL)
+            text = re.sub(r"\{[a-z:]+\}`[^`]*`|`[^`]*`", "", text)
+            named = set(re.findall(r"\b[A-Z]{1,2}\d+[a-z]?\b", text)) & ids
+            found += [f"{path.stem} cell {k}: {word}" for word in sorted(named)]
+            found += [f"{path.stem} cell {k}: {m.group(0)}" for m in machinery.finditer(text)]
+    assert not found
