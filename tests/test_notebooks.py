@@ -396,3 +396,12 @@ def test_no_ledger_id_or_build_machinery_in_what_a_student_reads():
             found += [f"{path.stem} cell {k}: {word}" for word in sorted(named)]
             found += [f"{path.stem} cell {k}: {m.group(0)}" for m in machinery.finditer(text)]
     assert not found
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.stem)
+def test_no_code_cell_is_over_40_lines(notebook):
+    """Little code in notebooks: a cell does one thing a reader can take in at once."""
+    long = [(k, len(cell.source.splitlines()))
+            for k, cell in enumerate(nbformat.read(notebook, as_version=4).cells)
+            if cell.cell_type == "code" and len(cell.source.splitlines()) > 40]
+    assert not long
