@@ -88,10 +88,11 @@ FINDINGS = (
     ("The report is right", "report",
      "our computation (the converged solution, where there is one) supports the printed value"),
     ("Right but for the last digits, which are MathCAD's literal", "report",
-     ("the model gives the printed value except in its last digits, which come from how the "
-      "report computed it (MathCAD typed sqrt(m g) as a 7-digit literal): redone with that "
-      "literal in double precision, the printed value comes back to 15-17 of MathCAD's 20 "
-      "digits, all that a double holds")),
+     ("the model gives the printed value to about 10 of its 20 digits; the rest come from "
+      "how the report computed it (MathCAD's sheet: sqrt(m g) typed as a 7-digit literal, fed "
+      "into its unsimplified Jacobian): that sheet redone exactly gives back 15-17 of the 20 "
+      "digits, and beyond about 16 MathCAD's digits are the noise of its own double "
+      "arithmetic")),
     ("The report's own slips", "report",
      ("a unit, a conversion or a copied result slipped: redone with the slip (or with the run "
       "the result was copied from) the printed value comes back, or the printed value "
