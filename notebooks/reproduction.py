@@ -99,7 +99,7 @@ HOW_TO_READ = (
     "(it does not, and the cause says why: a computation that reproduces the printed value from "
     "something other than that value, ending \"gives\" the value it gets; or, where the "
     "report's method gives the printed digits and the model does not, \"the printed digits are "
-    "Euler's\": its error included); *differs — unexplained* (the "
+    "those of Euler\", its error included); *differs — unexplained* (the "
     "note says what was ruled out); *report inconsistent* (the report contradicts itself, so "
     "no value can agree); *n/a* "
     "(nothing to compare: not the report's parameters, an input, nothing printed, or - in the "
@@ -464,10 +464,10 @@ def _verdicts(limits: Agreement | None, method: float | None, converged: float |
         elif limits.low <= value <= limits.high:
             verdict, cause = "reproduced", ""
         elif is_model and method_agrees and not model_explained:  # the method's own artefact
-            verdict, cause = "differs — explained", (f"the printed digits are {method_name}'s: "
-                                                     "that method gives them, its error "
-                                                     "included, and the converged solution "
-                                                     "does not")
+            verdict, cause = "differs — explained", (f"the printed digits are those of "
+                                                     f"{method_name}: that method gives them, "
+                                                     "its error included, and the converged "
+                                                     "solution does not")
         elif reason is not None and limits.low <= reason[0] <= limits.high:
             verdict = "differs — explained"
             cause = f"{reason[1]}: gives {limits.shown(reason[0])} {unit}"

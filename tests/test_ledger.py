@@ -52,7 +52,7 @@ def test_method_verdicts(ours, verdict):
 def test_both_verdicts_and_the_euler_artefact():
     row = added("P1V", "4.5", "peak", "m/s", "82.9064880", 82.90648801, 82.7511)
     assert (row.method_verdict, row.model_verdict) == ("reproduced", "differs — explained")
-    assert row.cause.startswith("the printed digits are Euler")
+    assert row.cause.startswith("the printed digits are those of Euler")
     assert row.verdict_text("model") == "differs — explained (-0.155 m/s)"
 
 
