@@ -14,6 +14,7 @@ ledger table (:func:`table_markdown`), which the book's index shows as well.
 
 from __future__ import annotations
 
+import binascii
 import dataclasses
 import decimal
 import json
@@ -21,6 +22,7 @@ import math
 import os
 import re
 import textwrap
+import weakref
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -510,14 +512,55 @@ def printed(value: float, spec: str, below: float, unit: str = "") -> str:
     return f"{text} {unit}".rstrip()
 
 
+#: Figures :func:`save_figure` has named, and the file each goes to: written when the
+#: notebook shows the figure, from the very PNG it shows (weak keys: a figure closed unshown
+#: is forgotten).
+_NAMED_FIGURES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def save_figure(fig: plt.Figure, name: str) -> None:
-    """Save ``fig`` as ``<BUILD>/figures/<name>.png``."""
+    """Save ``fig`` as ``<BUILD>/figures/<name>.png``.
+
+    In a notebook styled by :func:`use_style` with the inline backend, the file is written
+    when the notebook shows the figure (at the end of its cell, or at ``plt.show()``), and it
+    is the PNG the notebook shows, at twice the figure's dpi: the figure is drawn once for
+    both, not twice.  Anywhere else (a script, another backend) it is drawn now, at 100 dpi.
+    """
     checked_kind("fig", fig, plt.Figure, "a matplotlib Figure")
     name = checked_kind("name", name, _FILE_NAME, "a file name of letters, digits, '_', '-' and "
                         "'.' (no '/' or leading '.')")
     path = BUILD / "figures" / f"{name}.png"
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    if _shown_figures_are_saved():
+        _NAMED_FIGURES[fig] = path
+    else:
+        fig.savefig(path, dpi=100)
+
+
+def _shown_figures_are_saved() -> bool:
+    """Whether a figure shown now goes through :func:`use_style`'s PNG formatter (which
+    writes the files :func:`save_figure` named): an IPython shell with the inline backend."""
+    from IPython import get_ipython
+
+    shell = get_ipython()
+    if shell is None or "inline" not in plt.get_backend():
+        return False
+    png = shell.display_formatter.formatters["image/png"]
+    return getattr(png.lookup_by_type(plt.Figure), "saves_named_figures", False)
+
+
+def _png_that_saves(draw: Callable[[plt.Figure], Any]) -> Callable[[plt.Figure], Any]:
+    """The inline backend's PNG formatter ``draw`` (it returns ``(base64 text, metadata)`` or
+    None), which also writes the PNG to the file :func:`save_figure` named for the figure."""
+    def png(fig: plt.Figure) -> Any:
+        shown = draw(fig)
+        path = _NAMED_FIGURES.pop(fig, None)
+        if path is not None and shown:
+            path.write_bytes(binascii.a2b_base64(shown[0]))
+        return shown
+
+    png.saves_named_figures = True
+    return png
 
 
 def describe_figure(fig: plt.Figure) -> str:
@@ -537,8 +580,9 @@ def use_style() -> None:
     """The figure style of every notebook (one place for rcParams) and how results display.
 
     Figures are drawn at twice the pixel density (sharp on high-density screens, the same
-    size on the page) with :func:`describe_figure` as their plain text; sympy results as
-    LaTeX (typeset by MathJax) beside a readable plain-text form.
+    size on the page) with :func:`describe_figure` as their plain text, and the PNG shown is
+    the file :func:`save_figure` named, if it named one; sympy results as LaTeX (typeset by
+    MathJax) beside a readable plain-text form.
     """
     sp.init_printing(use_unicode=True, use_latex="mathjax")
     plt.rcParams.update({"figure.figsize": (7.0, 4.0), "figure.dpi": 100, "axes.grid": True,
@@ -550,7 +594,10 @@ def use_style() -> None:
         from matplotlib_inline.backend_inline import set_matplotlib_formats
 
         set_matplotlib_formats("retina")
-        shell.display_formatter.formatters["text/plain"].for_type(
+        formatters = shell.display_formatter.formatters
+        formatters["image/png"].for_type(
+            plt.Figure, _png_that_saves(formatters["image/png"].lookup_by_type(plt.Figure)))
+        formatters["text/plain"].for_type(
             plt.Figure, lambda fig, printer, cycle: printer.text(describe_figure(fig)))
 
 

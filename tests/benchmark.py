@@ -40,11 +40,13 @@ V0, THETA0, T_END, DT = 5.0, -0.2, 2000.0, 1 / 64  # Section 4.4 flight
 BATCH_T_END = 200.0  # s
 BATCH_SAMPLE_EVERY = 64  # store one sample a second: 10 000 flights stay far below 2 GiB
 TARGETS = {"rk4 ratio": 25.0, "euler ratio": 4.0, "batch ratio": 100.0, "reference s": 2.0}
-#: Part 2: make report and make test as multiples of the floor, an explorer's redraw [s], and
+#: Part 2: make report, make test and each chapter as multiples of the floor (a chapter under
+#: papermill: issue 36's "the speed of a student"), an explorer's redraw [s], and
 #: the helper's import [s] beyond importing what it imports at its top (numpy, sympy,
 #: matplotlib.pyplot; scipy's parts are imported where they are used): the derived model
 #: comes from its cache (glider_helpers.derive_model), not from sympy's solve.
-FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "explorer s": 0.3, "import s": 0.3}
+FEEDBACK_TARGETS = {"make report": 6.0, "make test": 7.0, "chapter": 3.0, "explorer s": 0.3,
+                    "import s": 0.3}
 #: What the helper imports at its top: the floor its own import is measured against.
 HELPER_DEPENDENCIES = "import numpy, sympy, matplotlib.pyplot"
 EXPLORE_CALL = re.compile(r"course\.explore\((\w+)")
@@ -392,7 +394,13 @@ def feedback() -> tuple[list[dict], list[tuple[str, bool]]]:
         row["floor_multiple"] = row["seconds"] / floor
         print(f"  {row['what']:<58} {row['seconds']:8.2f} s {row['floor_multiple']:6.1f} x floor")
     slowest = max(explorer_times.values(), default=math.inf)
+    chapters = {row["what"].removeprefix("notebook "): row["floor_multiple"] for row in rows
+                if row["what"].startswith("notebook ")}
+    over = [f"{name} {multiple:.1f}" for name, multiple in chapters.items()
+            if multiple > FEEDBACK_TARGETS["chapter"]]
     checks = [
+        ((f"every chapter <= {FEEDBACK_TARGETS['chapter']:g} x floor "
+          f"({'over: ' + ', '.join(over) if over else 'all within'})"), not over),
         (f"make report <= {FEEDBACK_TARGETS['make report']:g} x floor ({report / floor:.1f})",
          report / floor <= FEEDBACK_TARGETS["make report"]),
         (f"make test <= {FEEDBACK_TARGETS['make test']:g} x floor ({test / floor:.1f})",

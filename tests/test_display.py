@@ -1,5 +1,7 @@
 """How a chapter shows a table (rp.Table) and a numbered equation (rp.Equation)."""
 
+import os
+
 import mistune
 import pytest
 import sympy as sp
@@ -124,3 +126,49 @@ def test_an_equation_is_labelled_display_maths_beside_sympys_own_forms():
 def test_an_equation_refuses_what_it_cannot_number(equation, label, name):
     with pytest.raises(ValueError, match=rf"^{name} must be"):
         rp.Equation(equation, label)
+
+
+SHOWN_FIGURE_SCRIPT = """
+import base64
+from IPython.core.interactiveshell import InteractiveShell
+shell = InteractiveShell.instance()
+import matplotlib
+matplotlib.use("module://matplotlib_inline.backend_inline")  # what %matplotlib inline selects
+import matplotlib.pyplot as plt
+import reproduction as rp
+rp.use_style()
+fig, ax = plt.subplots()
+ax.plot([0, 1], [1, 0])
+ax.set(xlabel="t (s)", ylabel="V (m/s)")
+rp.save_figure(fig, "shown")
+path = rp.BUILD / "figures" / "shown.png"
+print("before showing", path.exists())
+data, metadata = shell.display_formatter.format(fig)
+print("after showing", path.read_bytes() == base64.b64decode(data["image/png"]))
+print("text", data["text/plain"])
+"""
+
+
+def test_a_named_figure_is_written_once_shown_as_the_png_the_notebook_shows(tmp_path):
+    """In a kernel styled by use_style, save_figure's file is the shown PNG (one drawing)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    notebooks = Path(rp.__file__).parent
+    result = subprocess.run([sys.executable, "-c", SHOWN_FIGURE_SCRIPT], cwd=notebooks,
+                            env={**os.environ, rp.BUILD_ENV: str(tmp_path)}, text=True,
+                            capture_output=True, check=True)
+    assert result.stdout.splitlines() == ["before showing False", "after showing True",
+                                          "text V (m/s) against t (s)"]
+
+
+def test_a_named_figure_outside_a_kernel_is_written_at_once(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    monkeypatch.setattr(rp, "BUILD", tmp_path)
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    rp.save_figure(fig, "at_once")
+    plt.close(fig)
+    assert (tmp_path / "figures" / "at_once.png").read_bytes().startswith(b"\x89PNG")
