@@ -938,13 +938,14 @@ Glider.model = MODEL
 
 
 class _SquarePrinter(PythonCodePrinter):
-    """Prints ``V**2`` as ``V*V``: correctly rounded for floats and arrays alike, so one
-    flight and a batch run the same source and get the same bits."""
+    """Prints ``V**2`` as ``(V*V)``: correctly rounded for floats and arrays alike, so one
+    flight and a batch run the same source and get the same bits.  The parentheses keep it
+    one factor wherever it stands: ``K/V**2`` is ``K/(V*V)``, not ``K/V*V``."""
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         if expr.exp == 2:
             base = self.parenthesize(expr.base, PRECEDENCE["Mul"])
-            return f"{base}*{base}"
+            return f"({base}*{base})"
         return super()._print_Pow(expr, rational=rational)
 
 

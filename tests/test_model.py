@@ -400,3 +400,40 @@ def test_the_helper_reads_physics_first_and_the_readme_says_where():
     readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
     stated = int(re.search(r"`simulate` starts at line (\d+)", readme).group(1))
     assert line(gh.simulate) == stated  # where its @accepts declaration starts it
+
+
+EARTH_RADIUS = gh.Parameter("R", "R", "m", 1.0, 1e9, 6.371e6, "the Earth's radius")
+
+
+def gravity_with_height_rates(V, theta, y, m, g, C_D, C_L, R):
+    """Gravity that falls off as (R / (R + y))**2: a square of a sum in a denominator."""
+    return gh.report_rates(V, theta, m, g * (R / (R + y))**2, C_D, C_L)
+
+
+def lone_induced_drag_rates(V, theta, m, g, C_D, C_L, K):
+    """Induced drag kept a term of its own, K / V**2, with V**2 alone in a denominator."""
+    return ((-C_D * V**2 - K / V**2 - m * g * sp.sin(theta)) / m,
+            (C_L * V**2 - m * g * sp.cos(theta)) / (m * V), V * sp.cos(theta),
+            V * sp.sin(theta))
+
+
+@pytest.mark.parametrize(("rates", "table"), [
+    (gh.report_rates, gh.PARAMETERS),
+    (thin_air_rates, (*gh.PARAMETERS, SCALE_HEIGHT)),
+    (thrust_rates, (*gh.PARAMETERS, THRUST._replace(default=1500.0))),
+    (induced_drag_rates, INDUCED_TABLE),
+    (lone_induced_drag_rates, INDUCED_TABLE),
+    (gravity_with_height_rates, (*gh.PARAMETERS, EARTH_RADIUS)),
+], ids=["report", "thin air", "thrust", "induced drag", "K/V**2 alone", "gravity with height"])
+def test_every_models_numeric_rhs_is_its_sympy_expression(rates, table):
+    """What a flight steps with (the printed source, floats and arrays) is what sympy
+    derived, at states away from the glide and off the ground."""
+    model = gh.derive_model(rates, table)
+    glider = gh.glider_class(model)()
+    values = dict(zip(model.parameters, glider.arguments.values(), strict=True))
+    for V, theta, y in ((37.0, 0.3, 0.0), (12.5, -1.1, 2500.0), (80.0, 0.05, -300.0)):
+        at = {**values, model.V: V, model.theta: theta, model.state[3]: y}
+        exact = [float(sp.N(e.subs(at), 30)) for e in model.rhs]
+        assert gh.slope(glider)(V, theta, 0.0, y) == pytest.approx(exact, rel=1e-13)
+        assert [float(r) for r in gh.slope(glider, "numpy")(V, theta, 0.0, y)] == \
+            pytest.approx(exact, rel=1e-13)
