@@ -42,6 +42,7 @@ from typing import Any, ClassVar, NamedTuple
 import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
@@ -619,7 +620,10 @@ def derive_model(rates: Callable[..., tuple] = report_rates,
     dtheta/dt, dx/dt, dy/dt); it is handed ``x`` and ``y`` as well when it names them (air
     that thins with height: ``def rates(V, theta, y, m, g, C_D, C_L, H): ...``), but rates
     that use ``x`` are refused: what is derived is a function of the height alone.  Write
-    the rates with sympy's functions (``sp.exp``, ``sp.sin``); sympy assumes of each
+    the rates with sympy's functions (``sp.exp``, ``sp.sin``; branches as ``sp.Piecewise``,
+    ``sp.Heaviside``, ``sp.Max``, which a batch evaluates element by element, a step's
+    DiracDelta taken as 0 in the Jacobian); a function numbers cannot evaluate (an undefined
+    ``sp.Function``, ``sp.besselj``) is refused by name.  sympy assumes of each
     parameter what its range declares (positive above 0, nonnegative from 0, else real);
     a field may not be named as a glider's own attribute (:data:`RESERVED_FIELDS`).  The steady
     glide is a root that glides forward at the table's defaults and y = 0 and where the rates
@@ -683,7 +687,11 @@ def _derive(rates: Callable[..., tuple], table: tuple[Parameter, ...],
                          "eigenvalues are functions of the height y alone (air, wind or terrain "
                          "that changes along the track is not a model of this kind)")
     at_defaults = {parameters[p.symbol]: p.default for p in table} | {x: 0, y: 0}
-    jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]))
+    # A step (sp.Heaviside) differentiates to DiracDelta, which is 0 wherever numbers can
+    # ask (off the jump, as the Piecewise's own derivative is): the Jacobian holds it so.
+    jacobian = sp.ImmutableMatrix(rhs[:2, 0].jacobian([V, theta]).replace(
+        sp.DiracDelta, lambda *_: sp.S.Zero))
+    _refuse_unevaluable((rhs, jacobian), (V, theta, x, y), tuple(parameters.values()), table)
     symbols = (table, (V, theta, x, y), tuple(parameters.values()), rhs)
     try:
         with _time_limit(SYMPY_SECONDS):
@@ -704,6 +712,36 @@ def _derive(rates: Callable[..., tuple], table: tuple[Parameter, ...],
         return model
     return SymbolicModel(*symbols, theta_eq, V_eq, jacobian, sp.ImmutableMatrix(jacobian_eq),
                          near=near)
+
+
+def _refuse_unevaluable(expressions: tuple[sp.ImmutableMatrix, ...], state: tuple,
+                       parameters: tuple, table: tuple[Parameter, ...]) -> None:
+    """A ValueError unless the rates and their Jacobian (``expressions``) evaluate in numbers:
+    for one flight (math) and a batch's arrays (numpy), at V = 10 m/s, theta = -0.1 rad and
+    the table's defaults.  It names what cannot be: an undefined ``sp.Function``, or a
+    function such as ``sp.besselj`` that neither math nor numpy has."""
+    undefined = sorted({str(f) for e in expressions
+                        for f in e.atoms(sp.core.function.AppliedUndef)})
+    if undefined:
+        raise ValueError(f"rates use {', '.join(undefined)}, a function sympy knows nothing of "
+                         "(an sp.Function with no formula): write its formula in the rates")
+    values = [p.default for p in table]
+    one, batch = (10.0, -0.1, 0.0, 0.0), tuple(np.full(2, v) for v in (10.0, -0.1, 0.0, 0.0))
+    for module, at in (("math", one), ("numpy", batch)):
+        for expression in expressions:
+            try:
+                sp.lambdify((*state, *parameters), expression.tolist(), module)(*at, *values)
+            except (NameError, NotImplementedError, TypeError) as error:
+                used = sorted({type(f).__name__ for f in expression.atoms(sp.Function)})
+                what = getattr(error, "name", None) or (
+                    f"one of {', '.join(used)} ({str(error).splitlines()[0]})")
+                where = "one flight's numbers (math)" if module == "math" else (
+                    "a batch's arrays (numpy)")
+                raise ValueError(f"rates use {what}, which {where} cannot evaluate: write "
+                                 "the rates with sympy's elementary functions (sp.exp, sp.sin, "
+                                 "sp.sqrt, sp.tanh), sp.Piecewise or sp.Heaviside") from None
+            except (ArithmeticError, ValueError):
+                pass  # singular at this one test state: a flight asks elsewhere
 
 
 #: Seconds sympy may take to solve and simplify the steady glide before a root finder does it
@@ -850,7 +888,8 @@ def _steady_glide(rhs: sp.Matrix, jacobian: sp.Matrix, V: sp.Symbol, theta: sp.S
         matrix = np.array(at_glide(V_value, theta_value).tolist(), dtype=complex)
         glides.append((V_value, theta_value, np.linalg.eigvals(matrix), root))
     if not glides:
-        raise _NoGlide(f"sympy's elimination found {len(roots)} root(s), none of them one")
+        raise _NoGlide(f"sympy's elimination found {len(roots)} root(s), none of them a "
+                       "forward glide where the rates vanish")
     root = _chosen(glides, near, "at the table's defaults")[3]
     return sp.simplify(sp.sqrt(root[w])), sp.simplify(sp.atan2(root[s], root[c]))
 
@@ -932,12 +971,7 @@ def _numerical_glides(model: SymbolicModel, x: float, y: float,
     return sorted(glides, key=lambda g: g[0])
 
 
-#: The report's model and its sympy derivations (built once at import, or read from the cache).
-MODEL = derive_model()
-Glider.model = MODEL
-
-
-class _SquarePrinter(PythonCodePrinter):
+class _Squares:
     """Prints ``V**2`` as ``(V*V)``: correctly rounded for floats and arrays alike, so one
     flight and a batch run the same source and get the same bits.  The parentheses keep it
     one factor wherever it stands: ``K/V**2`` is ``K/(V*V)``, not ``K/V*V``."""
@@ -947,6 +981,21 @@ class _SquarePrinter(PythonCodePrinter):
             base = self.parenthesize(expr.base, PRECEDENCE["Mul"])
             return f"({base}*{base})"
         return super()._print_Pow(expr, rational=rational)
+
+
+class _SquarePrinter(_Squares, PythonCodePrinter):
+    """The flights' printer: Python's, with :class:`_Squares`."""
+
+
+class _NumPySquarePrinter(_Squares, NumPyPrinter):
+    """The printer of a batch's arrays where the rates choose between branches
+    (:data:`_BRANCHING`): Python's ``a if c else b``, ``max`` and ``min`` take one number,
+    numpy's ``select`` and ``amax`` an array of them."""
+
+
+#: What Python's printer writes as a choice between numbers (an ``if``, ``max``, ``min``,
+#: ``copysign``), which a batch's arrays need written as numpy's.
+_BRANCHING = (sp.Piecewise, sp.Max, sp.Min, sp.Heaviside, sp.sign, sp.core.relational.Relational)
 
 
 @cache
@@ -978,8 +1027,10 @@ def _compiled(model: SymbolicModel, what: str, module: str = "math") -> Callable
     if what != "rhs":
         moving = 0 if what == "rhs V" else 1
         rows = [row if k == moving else sp.S.Zero for k, row in enumerate(rows)]
-    printer = _SquarePrinter({"fully_qualified_modules": False, "inline": True,
-                              "allow_unknown_functions": True, "user_functions": {}})
+    kind = (_NumPySquarePrinter if module == "numpy"
+            and any(row.has(*_BRANCHING) for row in rows) else _SquarePrinter)
+    printer = kind({"fully_qualified_modules": False, "inline": True,
+                    "allow_unknown_functions": True, "user_functions": {}})
     # The parameters first: functools.partial binds them positionally, which costs a flight
     # nothing (binding by keyword made the Euler loop 1.4x slower).
     return sp.lambdify((*parameters, *state), tuple(rows), module, cse=True, printer=printer)
@@ -991,6 +1042,11 @@ def glider_class(model: SymbolicModel, name: str = "Glider") -> type:
     """A frozen dataclass with one field per parameter of ``model.table`` (its default, its
     range checked on creation), the parameters bound for the model's functions."""
     return _glider_dataclass(model.table, model, name)
+
+
+#: The report's model and its sympy derivations (built once at import, or read from the cache).
+MODEL = derive_model()
+Glider.model = MODEL
 
 
 # 8. The machinery of flights: batches, limits, progress, messages, the Flight.

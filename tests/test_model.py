@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import re
 import sys
 
 import matplotlib.pyplot as plt
@@ -437,3 +438,45 @@ def test_every_models_numeric_rhs_is_its_sympy_expression(rates, table):
         assert gh.slope(glider)(V, theta, 0.0, y) == pytest.approx(exact, rel=1e-13)
         assert [float(r) for r in gh.slope(glider, "numpy")(V, theta, 0.0, y)] == \
             pytest.approx(exact, rel=1e-13)
+
+
+STALL_SPEED = gh.Parameter("V_s", "V_s", "m/s", 0.0, 1e3, 20.0, "a speed where the rates change")
+
+
+def stalling_lift_rates(V, theta, m, g, C_D, C_L, V_s):
+    """Lift that halves below V_s: a Piecewise the batch must choose element by element."""
+    return gh.report_rates(V, theta, m, g, C_D, sp.Piecewise((C_L, V > V_s), (C_L / 2, True)))
+
+
+def airbrake_rates(V, theta, m, g, C_D, C_L, V_s):
+    """Drag doubled above V_s, as a step (sp.Heaviside; its derivative is DiracDelta)."""
+    return gh.report_rates(V, theta, m, g, C_D * (1 + sp.Heaviside(V - V_s)), C_L)
+
+
+def growing_drag_rates(V, theta, m, g, C_D, C_L, V_s):
+    """Drag coefficient that grows with V beyond V_s (sp.Max: Python's max takes numbers)."""
+    return gh.report_rates(V, theta, m, g, sp.Max(C_D, C_D * V / V_s), C_L)
+
+
+@pytest.mark.parametrize("rates", [stalling_lift_rates, airbrake_rates, growing_drag_rates],
+                         ids=["Piecewise", "Heaviside", "Max"])
+def test_rates_that_choose_between_branches_fly_alone_and_in_a_batch(rates):
+    glider = gh.glider_class(gh.derive_model(rates, (*gh.PARAMETERS, STALL_SPEED)))()
+    starts = np.array([30.0, 70.0]), np.array([-0.1, 0.2])
+    batch = gh.simulate(glider, *starts, 60.0, 0.05, "rk4")
+    for k in range(2):
+        alone = gh.simulate(glider, starts[0][k], starts[1][k], 60.0, 0.05, "rk4")
+        assert np.array_equal(batch.member(k).V, alone.V) and alone.ok
+    assert (np.linalg.eigvals(gh.jacobian(glider)).real < 0).all()  # the Jacobian evaluates
+
+
+@pytest.mark.parametrize(("function", "named"), [
+    (lambda V: sp.Function("drag_factor")(V), "drag_factor(V), a function sympy knows nothing"),
+    (lambda V: 1 + sp.besselj(0, V / 100) / 10, "besselj, which one flight's numbers (math)"),
+], ids=["undefined", "besselj"])
+def test_rates_numbers_cannot_evaluate_are_refused_naming_the_function(function, named):
+    def rates(V, theta, m, g, C_D, C_L):
+        return gh.report_rates(V, theta, m, g, C_D * function(V), C_L)
+
+    with pytest.raises(ValueError, match=re.escape(named)):
+        gh.derive_model(rates)

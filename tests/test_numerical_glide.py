@@ -86,7 +86,8 @@ def test_rates_without_any_steady_glide_keep_their_message():
 
     with pytest.raises(ValueError, match=r"^rates must have a steady glide \(V > 0, forward, "
                        r"the rates zero\) at the table's defaults; sympy's elimination found 0 "
-                       r"root\(s\), none of them one, and a root finder none from 140 starts"):
+                       r"root\(s\), none of them a forward glide where the rates vanish, and a "
+                       r"root finder none from 140 starts"):
         gh.derive_model(lift_beyond_the_weight)
 
 
