@@ -27,7 +27,7 @@ export NB P
 # The book's pipeline (notebooks/book/): executing, caching, rendering, printing.
 BOOK := $(BIN)/python -m book
 
-.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lab-update lint report pdf run sweep cases exercises stranger bench clean
+.PHONY: help setup test test-unit test-notebooks test-probe notebooks lab lab-update lint report pdf run sweep cases ends exercises stranger bench clean
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 18
@@ -100,6 +100,9 @@ sweep: $(STAMP) ## The cases, two off Table 4.1, explorers at their sliders' end
 
 cases: $(STAMP) ## Every chapter that takes CD, CL at each of Table 4.1's four cases, side by side (CI runs it)
 	$(BOOK) cases
+
+ends: $(STAMP) ## Every chapter 01-04 at both ends of the range its story holds for, and just beyond each (refused by name)
+	$(BOOK) ends
 
 exercises: $(STAMP) ## Every chapter (or NB=...) with answers=True: each check says right, and names a usual slip
 	$(BIN)/python tests/exercises.py

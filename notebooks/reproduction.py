@@ -656,3 +656,346 @@ class Equation:
 
     def _repr_markdown_(self) -> str:
         return f"$$\n{sp.latex(self.equation)}\n$$ ({self.label})"
+
+
+# The range of gliders each chapter's story holds for.
+#
+# The helper accepts any glider in its table's ranges (a modeller's API), but a chapter tells
+# one story: it flies fixed flights (600-2000 s) at fixed steps (1/64 s), counts swings and
+# reads peaks in fixed windows.  The model scales: speeds go as sqrt(m g / C_L), times as
+# sqrt(m / (g C_L)), and the damping ratio depends on C_D / C_L alone.  So what a story needs
+# is stated as conditions on the glider's phugoid (and, in 02, on its single-equation studies),
+# and the range of each parameter follows from them by root finding.
+
+#: The swings a chapter counts (02's and 04's first three speed peaks, 03's centre of swing
+#: over three periods) and how far they may decay over them: to 1e-6 of their start, six
+#: decades above the converged solution's tolerance (1e-12), so that each peak is the model's.
+SWINGS_COUNTED = 3
+SWING_FLOOR = 1e-6
+
+#: Right-hand-side evaluations of the converged solution (DOP853 at rtol = atol = 1e-13, the
+#: tightest a chapter asks for) per period of a swing that does not decay: 1 640, measured on
+#: the report's Section 4.4 flight without drag (142 232 evaluations for 2000 s, 86.8 periods),
+#: the costliest swing (a damped one costs less once it has decayed).
+EVALUATIONS_PER_SWING = 1640
+
+#: How much Euler may amplify the phugoid over a chapter's flight at its step: at most one
+#: decade.  A glider without drag (C_D = 0, a neutral phugoid) is amplified at every step
+#: (Euler's limit is 0) and its chapters say so; a larger growth would leave the model's swing
+#: behind the method's in every figure.
+EULER_GROWTH = 10.0
+
+
+def _the_phugoid(glider: Any) -> complex:
+    """The eigenvalue [1/s] with the larger imaginary part (the phugoid's, when it is a pair);
+    for real eigenvalues, the one that decays more slowly."""
+    lam = gh.eigenvalues(glider)
+    return complex(lam[0] if lam[0].imag > 0 else max(lam, key=lambda z: z.real))
+
+
+def _period(glider: Any) -> float:
+    """The phugoid period [s]; inf when the eigenvalues are real (nothing oscillates)."""
+    omega = _the_phugoid(glider).imag
+    return 2 * math.pi / omega if omega > 0 else math.inf
+
+
+def _damping(glider: Any) -> float:
+    """The damping ratio [-]: 1 and above when nothing oscillates (-Re / |lambda| of the
+    slower real eigenvalue is then 1)."""
+    lam = _the_phugoid(glider)
+    return -lam.real / abs(lam)
+
+
+def _euler_growth(dt: float, t_flight: float) -> Callable[[Any], float]:
+    """The factor [-] by which Euler at step ``dt`` [s] amplifies the linearised phugoid over
+    ``t_flight`` [s] (1 when it damps it)."""
+    def growth(glider: Any) -> float:
+        rate = max(math.log(abs(1 + dt * lam)) / dt for lam in gh.eigenvalues(glider))
+        return math.exp(min(max(rate, 0.0) * t_flight, 700.0))
+    return growth
+
+
+def _reference_work(t_flight: float) -> Callable[[Any], float]:
+    """An estimate of the right-hand-side evaluations [-] of a converged flight of
+    ``t_flight`` [s]: :data:`EVALUATIONS_PER_SWING` for each period the swing lasts before it
+    has decayed to :data:`SWING_FLOOR` of its start (at most the whole flight)."""
+    def work(glider: Any) -> float:
+        lam = _the_phugoid(glider)
+        lasting = t_flight if lam.real >= 0 else min(t_flight, math.log(1 / SWING_FLOOR)
+                                                     / -lam.real)
+        return EVALUATIONS_PER_SWING * lasting / _period(glider) if lam.imag > 0 else 0.0
+    return work
+
+
+class Condition(NamedTuple):
+    """One condition of a chapter's story: ``low <= quantity(glider) <= high`` (None: no bound),
+    with the ``quantity``'s name and ``unit`` and the reason (``why``), said in the chapter's
+    terms."""
+
+    name: str
+    unit: str
+    low: float | None
+    high: float | None
+    quantity: Callable[[Any], float]
+    why: str
+
+    def holds(self, glider: Any) -> bool:
+        try:
+            value = self.quantity(glider)
+        except ValueError:  # the quantity does not exist for this glider
+            return False
+        return ((self.low is None or value >= self.low)
+                and (self.high is None or value <= self.high) and not math.isnan(value))
+
+    def needs(self) -> str:
+        """The bounds in words: "2.5-100 s", "at most 10", "at least 1.2 1/s"."""
+        unit = f" {self.unit}" if self.unit else ""
+        if self.low is not None and self.high is not None:
+            return f"{self.low:.3g}-{self.high:.3g}{unit}"
+        if self.high is not None:
+            return f"at most {self.high:.3g}{unit}"
+        return f"at least {self.low:.3g}{unit}"
+
+
+def _looping(V0: float, theta0: float) -> Callable[[Any], float]:
+    """The start's speed ``V0`` [m/s] over the speed above which a glider started at
+    ``theta0`` [rad] loops instead of swinging [-].  Lanchester's phugoid (no drag, speeds
+    v = V / V_eq) keeps cos(theta) = v**2 / 3 + C / v along a path; C < 0 is a loop, so a
+    start loops when v0**2 > 3 cos(theta0).  Drag only damps it."""
+    def ratio(glider: Any) -> float:
+        V_eq = gh.equilibrium(glider)[0]
+        return V0 / (V_eq * math.sqrt(3 * max(math.cos(theta0), 1e-300)))
+    return ratio
+
+
+def _phugoid_conditions(t_longest: float, dt: float, t_window: float, swings: float,
+                        window: str, start: tuple[float, float]) -> list[Condition]:
+    """The conditions every flying chapter shares: a phugoid that oscillates and stays
+    measurable over the swings it counts, a period of which ``swings`` fit in its shortest
+    window (``t_window`` [s], ``window`` in words), Euler at its step ``dt`` [s] not
+    amplifying it more than :data:`EULER_GROWTH` over its longest flight (``t_longest`` [s]),
+    and a converged solution of that flight within the helper's evaluation budget."""
+    # The swing falls by exp(-2 pi zeta / sqrt(1 - zeta^2)) per period.
+    V0, theta0 = start
+    x = math.log(1 / SWING_FLOOR) / (2 * math.pi * SWINGS_COUNTED)
+    zeta_max = x / math.sqrt(1 + x * x)
+    return [
+        Condition("the damping ratio", "", None, zeta_max, _damping,
+                  f"the chapter counts {SWINGS_COUNTED} swings of the phugoid, which must "
+                  f"oscillate and stay above {SWING_FLOOR:g} of their start over them"),
+        Condition("the phugoid period", "s", None, t_window / swings, _period,
+                  f"{swings:g} periods must fit in {window}"),
+        Condition(f"Euler's growth of the phugoid over {t_longest:g} s at dt = {dt:g} s", "",
+                  None, EULER_GROWTH, _euler_growth(dt, t_longest),
+                  "beyond it the method's swing, not the model's, fills the figures"),
+        Condition(f"the estimated work of the converged {t_longest:g} s flight (right-hand-side "
+                  "evaluations)", "",
+                  None, gh.MAX_REFERENCE_EVALUATIONS, _reference_work(t_longest),
+                  "the helper's budget for one converged solution "
+                  "(gh.MAX_REFERENCE_EVALUATIONS)"),
+        Condition("the start speed over the looping speed", "", None, 1.0, _looping(V0, theta0),
+                  f"the flight from V0 = {V0:g} m/s, theta0 = {theta0:g} rad must swing, not "
+                  "loop: Lanchester's phugoid loops from V0 > V_eq sqrt(3 cos theta0)"),
+    ]
+
+
+def _angle_study_rate(values: dict) -> Callable[[Any], float]:
+    """02's angle study (equation 2.2 alone, V frozen at ``V_frozen`` with C_L = ``CL_max``):
+    the rate [1/s] at which it settles, |d(dtheta/dt)/dtheta| at its steady angle
+    theta* = -acos(C_L V^2 / (m g)); 0 when the lift at V_frozen holds the weight (no steady
+    angle: the path loops)."""
+    def rate(glider: Any) -> float:
+        lifted = dataclasses.replace(glider, CL=values["CL_max"])
+        ratio = lifted.CL * values["V_frozen"] ** 2 / (lifted.m * lifted.g)
+        if ratio >= 1:
+            return 0.0
+        return abs(gh.jacobian(lifted, values["V_frozen"], -math.acos(ratio))[1, 1])
+    return rate
+
+
+def _speed_study_rate(values: dict) -> Callable[[Any], float]:
+    """02's speed study (equation 2.1 alone, theta frozen, C_D = ``CD_max``): the rate [1/s]
+    |d(dV/dt)/dV| at its start, V_start."""
+    def rate(glider: Any) -> float:
+        dragged = dataclasses.replace(glider, CD=values["CD_max"])
+        return abs(gh.jacobian(dragged, values["V_start"], values["theta_start"])[0, 0])
+    return rate
+
+
+def story_conditions(chapter: str, values: dict) -> list[Condition]:
+    """The conditions a ``chapter``'s story ("01_data" ... "04_validation") puts on its glider,
+    from the chapter's own parameters ``values`` (its flights' lengths [s] and steps [s]).
+
+    01 flies nothing: its story (signs, nullclines, coefficients) holds for every glider the
+    helper accepts.  02, 03 and 04 fly the phugoid (:func:`_phugoid_conditions`); 02 also
+    steps each equation alone, which must settle, and be stable at the report's coarse steps.
+    """
+    if chapter == "01_data":
+        return []
+    if chapter == "02_step_size":
+        return [
+            *_phugoid_conditions(values["t_flight"], values["dt_report"], values["t_study"], 2,
+                                 f"the first {values['t_study']:g} s, where the chapter "
+                                 "compares Euler's and the converged peak intervals",
+                                 (values["V0"], values["theta0"])),
+            Condition("the settling rate of the angle study", "1/s",
+                      5 / values["t_study"], 1 / values["dt_angle"],
+                      _angle_study_rate(values),
+                      f"equation 2.2 alone at V = {values['V_frozen']:g} m/s and C_L = "
+                      f"{values['CL_max']:g} kg/m must have a steady angle (the weight exceeds "
+                      f"that lift: the nose drops) and settle within its {values['t_study']:g} "
+                      f"s (five e-foldings), its coarse step {values['dt_angle']:g} s not "
+                      "overshooting it"),
+            Condition("the rate of the speed study at its start", "1/s", None,
+                      1 / values["dt_speed"], _speed_study_rate(values),
+                      f"equation 2.1 alone with C_D = {values['CD_max']:g} kg/m from "
+                      f"{values['V_start']:g} m/s: its coarse step {values['dt_speed']:g} s "
+                      "must approach the terminal speed without overshooting it"),
+        ]
+    if chapter == "03_simulation":
+        return _phugoid_conditions(values["t_end"], values["dt"], values["t_end"], 6,
+                                   f"the {values['t_end']:g} s flight: three for its first "
+                                   "swings, three for the centre-of-swing fit",
+                                   (values["V0"], values["theta0"]))
+    if chapter == "04_validation":
+        return _phugoid_conditions(values["t_flight"], values["dt"], values["t_phase"], 1.5,
+                                   f"the {values['t_phase']:g} s phase-plane flights (a turn "
+                                   "and a half of the spiral)",
+                                   (values["V0"], values["theta0"]))
+    raise ValueError(f"chapter must be one of 01_data, 02_step_size, 03_simulation, "
+                     f"04_validation; got {chapter!r}")
+
+
+#: Points per decade of the search for a range's ends (then bisected to :data:`_RANGE_RTOL`).
+_GRID_PER_DECADE = 8
+_RANGE_RTOL = 1e-10
+
+
+def _holds(glider: Any, conditions: list[Condition]) -> bool:
+    return all(c.holds(glider) for c in conditions)
+
+
+def _edge(accepted: float, refused: float, inside: Callable[[float], bool]) -> float:
+    """Bisection in log space (linear across 0) between an ``accepted`` and a ``refused``
+    value: the accepted end of the last bracket."""
+    while abs(refused - accepted) > _RANGE_RTOL * max(abs(accepted), abs(refused)):
+        middle = (math.sqrt(accepted * refused) if accepted > 0 and refused > 0
+                  else 0.5 * (accepted + refused))
+        if middle in (accepted, refused):
+            break
+        accepted, refused = (middle, refused) if inside(middle) else (accepted, middle)
+    return accepted
+
+
+def parameter_range(glider: Any, field: str, conditions: list[Condition]
+                    ) -> tuple[float, float] | None:
+    """The range ``(low, high)`` [the parameter's unit] of the glider's parameter ``field``
+    within which every condition holds, the other parameters as ``glider`` has them; None
+    when no value in the helper's range does.  The accepted set is taken as one interval
+    (each condition is monotonic in each parameter for the report's model): the one holding
+    the glider's own value, else the nearest one."""
+    parameter = next(p for p in glider.model.table if p.field == field)
+
+    def inside(value: float) -> bool:
+        return _holds(dataclasses.replace(glider, **{field: value}), conditions)
+
+    low_positive = parameter.low if parameter.low > 0 else parameter.high * 1e-24
+    decades = math.log10(parameter.high / low_positive)
+    grid = [parameter.low] if parameter.low == 0 else []
+    n = max(2, round(decades * _GRID_PER_DECADE) + 1)
+    grid += [low_positive * (parameter.high / low_positive) ** (k / (n - 1)) for k in range(n)]
+    grid[-1] = parameter.high
+    own = getattr(glider, field)
+    if own not in grid:
+        grid = sorted({*grid, own})
+    ok = [inside(v) for v in grid]
+    if not any(ok):
+        return None
+    if inside(own):
+        k = grid.index(own)
+    else:  # the accepted point nearest the glider's own value (in log space)
+        def distance(i: int) -> float:
+            a, b = grid[i], own
+            return abs(math.log(a / b)) if a > 0 and b > 0 else (0.0 if a == b else math.inf)
+        k = min((i for i in range(len(grid)) if ok[i]), key=distance)
+    lo = hi = k
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    while hi < len(grid) - 1 and ok[hi + 1]:
+        hi += 1
+    low = grid[lo] if lo == 0 else _edge(grid[lo], grid[lo - 1], inside)
+    high = grid[hi] if hi == len(grid) - 1 else _edge(grid[hi], grid[hi + 1], inside)
+    return low, high
+
+
+def story_range(glider: Any, chapter: str, values: dict) -> dict[str, tuple[float, float] | None]:
+    """For each parameter of the glider (m [kg], g [m/s**2], CD, CL [kg/m] for the report's
+    model), the range ``(low, high)`` in its unit within which ``chapter``'s story holds
+    (:func:`story_conditions`, from the chapter's parameters ``values``), the other
+    parameters as ``glider`` has them; None where no value does.  Computed by root finding
+    on the helper's quantities (eigenvalues, Jacobian), never typed in."""
+    gh.GLIDER("glider", glider)
+    conditions = story_conditions(chapter, values)
+    return {p.field: parameter_range(glider, p.field, conditions) for p in glider.model.table}
+
+
+def _inward(value: float, up: bool) -> str:
+    """A range end to 3 significant figures, rounded into the range (``up`` for a low end),
+    so that the printed number is itself accepted."""
+    if value == 0 or not math.isfinite(value):
+        return f"{value:g}"
+    exponent = math.floor(math.log10(abs(value))) - 2
+    scaled = value / 10.0**exponent
+    rounded = (math.ceil(scaled * (1 - 1e-12)) if up else math.floor(scaled * (1 + 1e-12)))
+    return f"{rounded * 10.0**exponent:.3g}"
+
+
+def ranges_text(glider: Any, ranges: dict[str, tuple[float, float] | None]) -> str:
+    """The ranges of :func:`story_range` in words, one parameter after another, each end to
+    3 significant figures rounded inwards."""
+    parts = []
+    for p in glider.model.table:
+        r = ranges[p.field]
+        parts.append(f"no value of {p.field}" if r is None else
+                     f"{p.field} {_inward(r[0], True)} to {_inward(r[1], False)} {p.unit}")
+    return ", ".join(parts)
+
+
+def check_story(glider: Any, chapter: str, values: dict) -> str:
+    """Check that ``chapter``'s story holds for ``glider`` and return, for the chapter to
+    print, the range of each of its parameters (m [kg], g [m/s**2], CD, CL [kg/m]) that the
+    story holds for, the others as this run has them (:func:`story_range`).
+
+    Raises a ValueError when a condition fails (:func:`story_conditions`), naming the
+    parameters that differ from the report's, their values, the condition with its computed
+    quantity and bounds, and the range of each parameter that would satisfy every condition
+    with the others as given.
+    """
+    conditions = story_conditions(chapter, values)
+    ranges = story_range(glider, chapter, values)
+    failed = [c for c in conditions if not c.holds(glider)]
+    if not failed:
+        where = ("every glider the helper accepts: this chapter flies nothing" if not conditions
+                 else "each with the other parameters as in this run; outside, the chapter "
+                 "stops at this cell and says why")
+        return textwrap.fill(f"This chapter's story holds for {ranges_text(glider, ranges)} "
+                             f"({where}).", width=88)
+    moved = [p for p in glider.model.table
+             if getattr(glider, p.field) != getattr(REPORT_GLIDER, p.field, p.default)]
+    named = ", ".join(f"{p.field} = {getattr(glider, p.field):g} {p.unit}"
+                      for p in moved or glider.model.table)
+    broken = []
+    for c in failed:
+        try:
+            value = c.quantity(glider)
+            bounds = [b for b in (c.low, c.high) if b is not None]
+            digits = 3 if all(f"{value:.3g}" != f"{b:.3g}" for b in bounds) else 7
+            shown = f"is {value:.{digits}g}{' ' + c.unit if c.unit else ''}"
+        except ValueError as why:
+            shown = f"does not exist ({why})"
+        if c.name == "the phugoid period" and shown.startswith("is inf"):
+            shown = "does not exist (the eigenvalues are real: nothing oscillates)"
+        broken.append(f"{c.name} {shown}; this chapter's story needs {c.needs()} ({c.why})")
+    raise ValueError(f"{chapter}'s story does not hold for this glider ({named}): "
+                     + "; ".join(broken) + ". With the other parameters as given it holds for "
+                     + ranges_text(glider, ranges) + ".")

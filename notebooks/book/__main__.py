@@ -8,6 +8,7 @@ Commands::
     run                      one parameterised run into build/runs/ (NB and P from the environment)
     sweep                    the parameter sweeps into build/sweep/
     cases                    every chapter at every case of Table 4.1 into build/cases/
+    ends                     every chapter at both ends of its story's ranges into build/ends/
     lab-copies               a student's own copies of the chapters, where missing (make lab)
     lab-update               newer chapters into those copies, the answers kept (make lab-update)
 """
@@ -20,7 +21,7 @@ from book import build, lab, pdf, run
 
 COMMANDS = {"report": build.command_report, "pdf": pdf.command_pdf,
             "notebooks": run.command_notebooks, "run": run.command_run,
-            "sweep": run.command_sweep, "cases": run.command_cases,
+            "sweep": run.command_sweep, "cases": run.command_cases, "ends": run.command_ends,
             "lab-copies": lab.command_lab_copies, "lab-update": lab.command_lab_update}
 
 

@@ -334,6 +334,97 @@ def command_cases(_words: list[str]) -> int:
     return sweep(cases_plan(), BUILD / "cases", "cases")
 
 
+#: The chapters whose story has a documented range (reproduction.story_conditions).
+STORY_CHAPTERS = ("01_data", "02_step_size", "03_simulation", "04_validation")
+#: How far beyond a range's end a run must be refused [relative].
+BEYOND = 1e-6
+
+
+def ends_plan() -> list[tuple[str, str, str, float, bool]]:
+    """The runs of ``make ends``: every story chapter with each of its glider's parameters at
+    each end of the range its story holds for (``rp.story_range`` at the chapter's defaults,
+    the others at the report's values), and just beyond each end (:data:`BEYOND`).  Each run
+    is ``(chapter, parameter, "low"/"high", value, refused)``: ``refused`` when it lies
+    beyond and must stop at the check, naming the parameter."""
+    import papermill
+
+    import glider_helpers as gh
+
+    plan = []
+    for name in STORY_CHAPTERS:
+        defaults = {key: parse_value(entry["default"]) for key, entry in
+                    papermill.inspect_notebook(str(NOTEBOOKS / f"{name}.ipynb")).items()}
+        glider = gh.Glider(**{p.field: defaults[p.field] for p in gh.PARAMETERS})
+        ranges = rp.story_range(glider, name, defaults)
+        for field, (low, high) in ranges.items():
+            plan += [(name, field, "low", low, False), (name, field, "high", high, False)]
+            below = low * (1 - BEYOND) if low > 0 else -BEYOND
+            plan += [(name, field, "low", below, True),
+                     (name, field, "high", high * (1 + BEYOND), True)]
+    return plan
+
+
+def _ends_run(name: str, field: str, value: float, refused: bool, folder: Path
+              ) -> dict[str, object]:
+    """One run of ``make ends``, in a worker: ran to its end, or (``refused``) stopped at the
+    glider's check with a message naming ``field``."""
+    row = _sweep_run(name, {field: value}, folder)
+    failed = folder / run_name(name, {field: value})
+    for notebook in failed.glob("*.FAILED.ipynb"):  # the kernel's own error, whole
+        for cell in nbformat.read(notebook, as_version=4).cells:
+            for output in cell.get("outputs", []):
+                if output.get("output_type") == "error":
+                    row["error"] = f"{output['ename']}: {output['evalue']}"
+    if refused:
+        error = str(row["error"])
+        named = re.search(rf"\b{re.escape(field)}\b", error) and "ValueError" in error
+        row["status"] = "refused by name" if row["status"] == "failed" and named else (
+            f"NOT refused by name ({row['status']})")
+    return row
+
+
+def command_ends(_words: list[str]) -> int:
+    """``make ends``: :func:`ends_plan` into build/ends/, two at a time, and a table of what
+    each run did; 1 unless every end ran to the end and every run beyond was refused."""
+    folder = BUILD / "ends"
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
+    os.environ.pop(course.ENDS_ENV, None)
+    os.environ[course.ANSWERS_ENV] = "1"  # each model answer runs as well
+    plan = ends_plan()
+    start = time.perf_counter()
+    rows: dict[int, dict[str, object]] = {}
+
+    def done(k: int, run: Future) -> None:
+        rows[k] = run.result()
+        print(f"[{len(rows)}/{len(plan)}] {rows[k]['run']}: {rows[k]['status']} "
+              f"({rows[k]['seconds']} s)", flush=True)
+
+    side_by_side([(_ends_run, (name, field, value, refused, folder))
+                  for name, field, _end, value, refused in plan], done)
+    table = [["chapter", "parameter", "end", "value", "at the end", "just beyond"]]
+    bad = []
+    for k in range(0, len(plan), 4):  # low, high, below the low, above the high
+        name, field = plan[k][:2]
+        for j, end in ((0, "low"), (1, "high")):
+            at, beyond = rows[k + j], rows[k + 2 + j]
+            table.append([name, field, end, f"{plan[k + j][3]:.6g}",
+                          "ran to its end" if at["status"] == "ok" else
+                          f"FAILED: {at['error']}", str(beyond["status"])])
+            if at["status"] != "ok" or beyond["status"] != "refused by name":
+                bad.append(f"{name} {field} {end}")
+    widths = [max(len(row[c]) for row in table) for c in range(4)]
+    lines = [" | ".join(f"{cell:<{w}}" for cell, w in zip(row[:4], widths, strict=True))
+             + " | " + " | ".join(row[4:]) for row in table]
+    (folder / "ends.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print("\n".join(lines))
+    print(f"make ends: {len(plan)} runs in {time.perf_counter() - start:.0f} s; "
+          + (f"{len(bad)} ends failed: {', '.join(bad)}" if bad else
+             "every end ran to its end and every run just beyond was refused by name")
+          + f"; wrote {folder / 'ends.txt'}")
+    return 1 if bad else 0
+
+
 def run_all(notebooks: list[Path], folder: Path,
             parameters: dict[str, object] | None = None) -> list[Path]:
     """Execute ``notebooks`` side by side (one process per core) into ``folder/notebooks``,
