@@ -757,6 +757,12 @@ class Condition(NamedTuple):
         return f"at least {self.low:.3g}{unit}"
 
 
+#: How far below Lanchester's looping speed a chapter's start must be [-]: at the looping
+#: speed itself the path is the separatrix, whose first swing never completes (03 at that end
+#: found no trough of the height in 600 s).
+LOOP_MARGIN = 0.9
+
+
 def _looping(V0: float, theta0: float) -> Callable[[Any], float]:
     """The start's speed ``V0`` [m/s] over the speed above which a glider started at
     ``theta0`` [rad] loops instead of swinging [-].  Lanchester's phugoid (no drag, speeds
@@ -793,9 +799,11 @@ def _phugoid_conditions(t_longest: float, dt: float, t_window: float, swings: fl
                   None, gh.MAX_REFERENCE_EVALUATIONS, _reference_work(t_longest),
                   "the helper's budget for one converged solution "
                   "(gh.MAX_REFERENCE_EVALUATIONS)"),
-        Condition("the start speed over the looping speed", "", None, 1.0, _looping(V0, theta0),
+        Condition("the start speed over the looping speed", "", None, LOOP_MARGIN,
+                  _looping(V0, theta0),
                   f"the flight from V0 = {V0:g} m/s, theta0 = {theta0:g} rad must swing, not "
-                  "loop: Lanchester's phugoid loops from V0 > V_eq sqrt(3 cos theta0)"),
+                  "loop: Lanchester's phugoid loops from V0 > V_eq sqrt(3 cos theta0), and at "
+                  "that speed itself its first swing never completes"),
     ]
 
 
