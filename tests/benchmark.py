@@ -268,7 +268,8 @@ def run_notebook(notebook: Path, folder: Path, timing_cell: str = "") -> tuple[f
     nbformat.write(nb, source)
     env = {**os.environ, "GLIDER_BATCH": "1", rp.BUILD_ENV: str(folder / "build")}
     seconds = wall([sys.executable, "-m", "papermill", str(source), str(output), "--cwd",
-                    str(ROOT / "notebooks"), "-k", "glider", "--no-progress-bar"],
+                    str(ROOT / "notebooks"), "-k", "glider", "--no-progress-bar",
+                    "--no-request-save-on-cell-execute"],  # written once, as make report does
                    env=env, stderr=subprocess.DEVNULL)
     executed = nbformat.read(output, as_version=4)
     explorers = {}

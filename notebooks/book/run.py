@@ -138,8 +138,9 @@ def execute(notebook: Path, output: Path, parameters: dict[str, object], build: 
     in a kernel on IPC sockets (:class:`LocalKernelManager`); on a terminal a bar at line
     ``position`` shows the cell it is running.
 
-    The executed notebook is written as ``<name>.partial.ipynb`` and renamed when
-    the run finishes; a failed or interrupted run leaves ``<name>.FAILED.ipynb``.
+    The executed notebook is written as ``<name>.partial.ipynb`` when the run ends, and
+    renamed; a run a cell stopped leaves ``<name>.FAILED.ipynb`` (as far as it ran), a run
+    whose kernel died or timed out leaves none.
     """
     import papermill
 
@@ -151,8 +152,12 @@ def execute(notebook: Path, output: Path, parameters: dict[str, object], build: 
     os.environ[rp.BUILD_ENV] = str(build.resolve())  # the kernel runs in notebooks/
     os.environ["GLIDER_BATCH"] = "1"
     try:
+        # Written once, when the run ends (or at the cell that raised): papermill's default
+        # writes the whole notebook, figures and all, before and after every cell (166 times
+        # for 02, 1.6-5 s of a chapter's run on a loaded machine).
         papermill.execute_notebook(
             str(notebook), str(partial), parameters=parameters, cwd=str(NOTEBOOKS),
+            request_save_on_cell_execute=False,
             kernel_name=KERNEL, execution_timeout=900, kernel_manager_class=LocalKernelManager,
             progress_bar={"desc": notebook.stem, "position": position, "leave": False,
                           "disable": not sys.stderr.isatty()},
