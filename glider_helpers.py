@@ -30,6 +30,7 @@ import dataclasses
 import functools
 import inspect
 import itertools
+import keyword
 import math
 import numbers
 import os
@@ -665,6 +666,13 @@ def _derive(rates: Callable[..., tuple], table: tuple[Parameter, ...],
         raise ValueError(f"table: the field name(s) {', '.join(reserved)} are the Glider "
                          f"class's own (reserved: {', '.join(sorted(RESERVED_FIELDS))}); "
                          "name the parameter another way")
+    unnamable = sorted(p.symbol for p in table
+                       if not p.symbol.isidentifier() or keyword.iskeyword(p.symbol)
+                       or p.symbol in ("V", "theta", "x", "y"))
+    if unnamable:
+        raise ValueError(f"table: the symbol(s) {', '.join(unnamable)} cannot name a parameter "
+                         "of the rates: a symbol must be a Python name that is no keyword "
+                         "(lam, not lambda) and not a state variable (V, theta, x, y)")
     # What sympy may assume of a parameter is what its declared range says.
     parameters = {p.symbol: sp.Symbol(p.symbol, **_assumptions(p)) for p in table}
     asked = inspect.signature(rates).parameters
@@ -729,8 +737,19 @@ def _refuse_unevaluable(expressions: tuple[sp.ImmutableMatrix, ...], state: tupl
     one, batch = (10.0, -0.1, 0.0, 0.0), tuple(np.full(2, v) for v in (10.0, -0.1, 0.0, 0.0))
     for module, at in (("math", one), ("numpy", batch)):
         for expression in expressions:
+            function = sp.lambdify((*state, *parameters), expression.tolist(), module)
+            # A parameter named as a function the code calls (sin) or a constant it reads
+            # (pi, e) would stand in for it.
+            source = inspect.getsource(function).split(":", 1)[1]
+            hidden = sorted(str(p) for p in parameters
+                            if re.search(rf"\b{re.escape(str(p))}\s*\(", source)
+                            or (str(p), True) in (("pi", expression.has(sp.pi)),
+                                                  ("e", expression.has(sp.E))))
+            if hidden:
+                raise ValueError(f"table: the symbol(s) {', '.join(hidden)} name a function "
+                                 "the rates use; name the parameter another way")
             try:
-                sp.lambdify((*state, *parameters), expression.tolist(), module)(*at, *values)
+                function(*at, *values)
             except (NameError, NotImplementedError, TypeError) as error:
                 used = sorted({type(f).__name__ for f in expression.atoms(sp.Function)})
                 what = getattr(error, "name", None) or (

@@ -480,3 +480,31 @@ def test_rates_numbers_cannot_evaluate_are_refused_naming_the_function(function,
 
     with pytest.raises(ValueError, match=re.escape(named)):
         gh.derive_model(rates)
+
+
+def with_extra(symbol):
+    """The report's rates and a table with one more parameter, ``symbol`` (default 0.5)."""
+    table = (*gh.PARAMETERS, gh.Parameter(symbol, "extra", "-", 0.0, 10.0, 0.5))
+
+    def rates(V, theta, m, g, C_D, C_L, **extra):
+        return gh.report_rates(V, theta, m, g, C_D * (1 + extra[symbol] / 100), C_L)
+
+    return rates, table
+
+
+@pytest.mark.parametrize(("symbol", "named"), [
+    ("lambda", "lambda cannot name a parameter"),
+    ("sin", "sin name a function the rates use"),
+    ("theta", "theta cannot name a parameter"),
+])
+def test_a_symbol_the_generated_code_needs_is_refused_by_name(symbol, named):
+    rates, table = with_extra(symbol)
+    with pytest.raises(ValueError, match=re.escape(named)):
+        gh.derive_model(rates, table)
+
+
+def test_a_parameter_named_e_or_gamma_is_a_parameter():
+    for symbol in ("e", "gamma", "pi"):
+        rates, table = with_extra(symbol)
+        glider = gh.glider_class(gh.derive_model(rates, table))()
+        assert gh.equilibrium(glider)[0] == pytest.approx(50.834, abs=1e-3)
