@@ -101,7 +101,7 @@ sweep: $(STAMP) ## The cases, two off Table 4.1, explorers at their sliders' end
 cases: $(STAMP) ## Every chapter that takes CD, CL at each of Table 4.1's four cases, side by side (CI runs it)
 	$(BOOK) cases
 
-ends: $(STAMP) ## Every chapter 01-04 at both ends of the range its story holds for, and just beyond each (refused by name)
+ends: $(STAMP) ## Every chapter 01-05 (or NB=...) at both ends of the range its story holds for, and just beyond each (refused by name)
 	$(BOOK) ends
 
 exercises: $(STAMP) ## Every chapter (or NB=...) with answers=True: each check says right, and names a usual slip

@@ -789,7 +789,7 @@ class Condition(NamedTuple):
     def holds(self, glider: Any) -> bool:
         try:
             value = self.quantity(glider)
-        except ValueError:  # the quantity does not exist for this glider
+        except (ValueError, ArithmeticError):  # the quantity does not exist for this glider
             return False
         return ((self.low is None or value >= self.low)
                 and (self.high is None or value <= self.high) and not math.isnan(value))
@@ -877,13 +877,312 @@ def _speed_study_rate(values: dict) -> Callable[[Any], float]:
     return rate
 
 
+# Chapter 05's story, on the sailplane it builds from its own parameters (a drag polar fitted
+# to best_glide with oswald and aspect_ratio; m, g, rho, wing_area) rather than on a Glider.
+# Its speeds go as sqrt(m g / (rho S)) at each trim c_L, its trims at given speeds as
+# m g / (rho S), its phugoid's damping on the trim's L/D alone: the conditions below say
+# which of its sections need what, and its ranges follow by root finding as for 01-04.
+
+class RunParameter(NamedTuple):
+    """One of a chapter's own parameters that its story's range is given for: ``field`` (as in
+    the parameters cell), ``unit``, the range ``[low, high]`` the helper accepts for it and the
+    report's value (``default``)."""
+
+    field: str
+    unit: str
+    low: float
+    high: float
+    default: float
+
+
+def _helper_range(field: str) -> tuple[float, float]:
+    parameter = next(p for p in gh.PARAMETERS if p.field == field)
+    return parameter.low, parameter.high
+
+
+#: 05's parameters its figures and claims depend on most, with the ranges the helper accepts:
+#: m and g a Glider's, rho and wing_area gh.RHO's and gh.WING_AREA's, aspect_ratio and oswald
+#: gh.DragPolar's, best_glide gh.DragPolar.with_best_glide's, CL_max gh.TRIM's (above 0).
+REFINED_PARAMETERS = (
+    RunParameter("m", "kg", *_helper_range("m"), 390.0),
+    RunParameter("g", "m/s**2", *_helper_range("g"), 9.81),
+    RunParameter("rho", "kg/m**3", 1e-6, 1e3, 1.225),
+    RunParameter("wing_area", "m**2", 1e-6, 1e6, 10.0),
+    RunParameter("aspect_ratio", "", 1e-3, 1e3, 22.5),
+    RunParameter("best_glide", "", 1.0, 1e3, 37.0),
+    RunParameter("oswald", "", 1e-3, 1.0, 0.9),
+    RunParameter("CL_max", "", 0.0, 100.0, 1.4),
+)
+
+#: XCSoar's "Std Cirrus" polar, the published data 05 compares with: reference mass [kg],
+#: wing area [m**2], and its three points (airspeed [km/h], sink rate [m/s]) as printed.
+XCSOAR_MASS = 337.0
+XCSOAR_WING_AREA = 10.04
+XCSOAR_POINTS = (("93.23", "0.74"), ("149.17", "1.71"), ("205.1", "4.2"))
+
+#: The box 05 searches for the parabolic polar closest to XCSoar's points: c_D0 [-] and the
+#: Oswald factor e [-] of sailplane wings.  The search starts at the chapter's own polar,
+#: which must lie in it.
+POLAR_FIT_BOUNDS = ([1e-4, 0.3], [0.1, 1.0])
+
+#: 05's flight at its typical speed [s] (started 20 % fast, on the glide path), and how much
+#: longer than the steady glide's time to the ground its glides to the ground are flown [-].
+TYPICAL_FLIGHT = 300.0
+GLIDE_MARGIN = 1.5
+
+#: The trims gh.Sailplane.trim_for_speed searches [-], and the largest dimensionless
+#: coefficient gh.lumped and gh.DragPolar.CD take [-].
+TRIM_SEARCH = (1e-4, 10.0)
+LARGEST_CD = 1e3
+LARGEST_CL = 100.0
+
+#: The RK4 steps 05's glide to the ground may take at the best-glide trim [-]: its figure
+#: draws every step, and each step costs four right-hand-side evaluations (20 550 steps at the
+#: report's values).
+GLIDE_STEPS = 1_000_000
+
+
+class _Refined(NamedTuple):
+    """What 05 builds from its parameters: the polar, the sailplane at m and its flyable trims
+    (the fast end at V_never_exceed, the slow one at CL_max)."""
+
+    polar: Any
+    plane: Any
+    CL_fast: float
+
+
+def _speed(values: dict, polar: Any, CL: float) -> float:
+    """The steady-glide airspeed [m/s] at trim ``CL`` [-] of 05's sailplane, the model's
+    equilibrium in closed form: V**2 = 2 m g cos(theta) / (rho S c_L), cot(-theta) = L/D."""
+    ratio = CL / (polar.CD0 + polar.induced_factor * CL**2)
+    return math.sqrt(2 * values["m"] * values["g"] * ratio / math.sqrt(1 + ratio**2)
+                     / (values["rho"] * values["wing_area"] * CL))
+
+
+def _trim(values: dict, polar: Any, V: float) -> float:
+    """The trim c_L [-] whose steady glide flies at ``V`` [m/s] (root finding in log c_L on
+    :func:`_speed`, which falls with c_L); inf or 0 beyond the trims 1e-15 to 1e15."""
+    from scipy.optimize import brentq
+
+    def miss(log_CL: float) -> float:
+        return math.log(_speed(values, polar, math.exp(log_CL)) / V)
+
+    low, high = math.log(1e-15), math.log(1e15)
+    if miss(low) < 0:
+        return 0.0
+    if miss(high) > 0:
+        return math.inf
+    return math.exp(brentq(miss, low, high, xtol=1e-14))
+
+
+_REFINED_CACHE: dict[tuple, _Refined] = {}
+
+
+def _refined(values: dict) -> _Refined:
+    """05's polar and sailplane from ``values`` (a ValueError where the helper refuses them),
+    kept for the next condition."""
+    key = tuple(values[k] for k in ("best_glide", "oswald", "aspect_ratio", "m", "g", "rho",
+                                    "wing_area", "V_never_exceed"))
+    if key not in _REFINED_CACHE:
+        if len(_REFINED_CACHE) > 10_000:
+            _REFINED_CACHE.clear()
+        polar = gh.DragPolar.with_best_glide(values["best_glide"], e=values["oswald"],
+                                             AR=values["aspect_ratio"])
+        plane = gh.Sailplane(polar, m=values["m"], g=values["g"], rho=values["rho"],
+                             wing_area=values["wing_area"])
+        _REFINED_CACHE[key] = _Refined(polar, plane,
+                                       _trim(values, polar, values["V_never_exceed"] / 3.6))
+    return _REFINED_CACHE[key]
+
+
+def refined_sailplane(values: dict) -> Any:
+    """05's gh.Sailplane at ``values`` (its parameters), as the chapter builds it."""
+    return _refined(values).plane
+
+
+def _flyable(values: dict) -> tuple[float, float]:
+    """05's flyable trims [-]: from V_never_exceed's to CL_max (a ValueError when there is no
+    such trim in the helper's range)."""
+    refined = _refined(values)
+    if refined.CL_fast == 0:  # as c_L -> 0 the glide steepens to a dive at a finite speed
+        dive = math.sqrt(2 * values["m"] * values["g"]
+                         / (values["rho"] * values["wing_area"] * refined.polar.CD0))
+        raise ValueError(f"V_never_exceed = {values['V_never_exceed']:g} km/h is faster than "
+                         f"the vertical dive, {3.6 * dive:.3g} km/h: no trim flies it")
+    if not refined.CL_fast <= LARGEST_CL:
+        raise ValueError(f"V_never_exceed has no trim c_L in (0, {LARGEST_CL:g}]")
+    return refined.CL_fast, values["CL_max"]
+
+
+def _at_trims(values: dict, what: Callable[[Any], float], pick: Callable = max) -> float:
+    """``what`` of 05's sailplane's glider [the quantity's unit], the ``pick`` over its flyable
+    trims' ends and its best glide (each quantity below is monotonic on either side of it)."""
+    refined = _refined(values)
+    trims = (*_flyable(values), refined.polar.CL_best_glide)
+    return pick(what(refined.plane.glider(c)) for c in trims
+                if _flyable(values)[0] <= c <= values["CL_max"])
+
+
+def _glide_time(values: dict, glider: Any) -> float:
+    """How long 05 flies a glide from h_start to the ground [s] (GLIDE_MARGIN times the steady
+    glide's)."""
+    V, theta = gh.equilibrium(glider)
+    return GLIDE_MARGIN * values["h_start"] / (-V * math.sin(theta))
+
+
+def _xcsoar_best_glide() -> float:
+    """The best L/D [-] of XCSoar's sink parabola through its three points, to one decimal as
+    05 fits a polar to it: w(v) = a v**2 + b v + c is tangent to w = v / L/D at
+    v = sqrt(c / a)."""
+    import numpy as np
+
+    v = np.array([float(V) for V, _ in XCSOAR_POINTS]) / 3.6
+    a, b, c = np.polyfit(v, np.array([float(w) for _, w in XCSOAR_POINTS]), 2)
+    best = math.sqrt(c / a)
+    sink = float(np.polyval([a, b, c], best))
+    return round(math.sqrt(best**2 - sink**2) / sink, 1)
+
+
+def _refinement_conditions(values: dict) -> list[Condition]:
+    """What 05's story needs of its sailplane, from its parameters ``values`` (each
+    condition's quantity takes these values, a dict, not a glider): every trim it flies
+    (V_never_exceed's, the best glide, the typical speed's, XCSoar's three points) one the
+    helper can trim and flyable between the stall at CL_max and V_never_exceed; its polar
+    inside the box its fit to XCSoar searches; its phugoid, at every flyable trim,
+    oscillating, RK4-stable at dt and affordable to converge over its typical flight and its
+    glides from h_start to the ground."""
+    def polar(v: dict) -> Any:
+        return _refined(v).polar
+
+    def typical_glider(v: dict) -> Any:
+        return _refined(v).plane.glider(_trim(v, polar(v), v["typical_speed"] / 3.6))
+
+    def point_trims(v: dict) -> list[float]:
+        # The trims of XCSoar's points: the same at every mass (speed and sink scale by
+        # sqrt(m / XCSOAR_MASS)); on Table 2.1's wing area and on XCSoar's, for the chapter's
+        # polar and the variants it compares (fitted to XCSoar's L/D, e = 0.85 and 0.95).
+        polars = [polar(v), *(gh.DragPolar.with_best_glide(ratio, e=e, AR=v["aspect_ratio"])
+                              for ratio, e in ((_xcsoar_best_glide(), v["oswald"]),
+                                               (v["best_glide"], 0.85),
+                                               (v["best_glide"], 0.95)))]
+        return [_trim({**v, "m": XCSOAR_MASS, "wing_area": area}, each, float(V) / 3.6)
+                for V, _ in XCSOAR_POINTS for area in (v["wing_area"], XCSOAR_WING_AREA)
+                for each in polars]
+
+    def oscillating(glider: Any) -> float:
+        if not math.isfinite(_period(glider)):
+            raise ValueError(f"the eigenvalues at C_L = {glider.CL:.3g} kg/m are real: "
+                             "nothing oscillates")
+        return _damping(glider)
+
+    def glide_periods(glider: Any) -> float:
+        return _glide_time(values, glider) / GLIDE_MARGIN / _period(glider)
+
+    x = math.log(1 / SWING_FLOOR) / (2 * math.pi * SWINGS_COUNTED)
+    zeta_max = x / math.sqrt(1 + x * x)
+    typical = f"the flight at typical_speed = {values['typical_speed']:g} km/h"
+    return [
+        Condition("c_L,max", "", None, TRIM_SEARCH[1], (lambda v: v["CL_max"]),
+                  "gh.Sailplane.trim_for_speed trims in [1e-4, 10]: every flyable trim must be "
+                  "one it finds"),
+        Condition("the trim c_L at V_never_exceed", "", TRIM_SEARCH[0], None,
+                  (lambda v: _flyable(v)[0]),
+                  "the chapter trims for V_never_exceed, the fast end of its flyable speeds, "
+                  "with gh.Sailplane.trim_for_speed"),
+        Condition("the trim c_L at V_never_exceed over c_L,max", "", None, 1.0,
+                  (lambda v: _flyable(v)[0] / v["CL_max"]),
+                  "the flyable speeds run from the stall at c_L,max up to V_never_exceed"),
+        Condition("the best-glide c_L over c_L,max", "", None, 1.0,
+                  (lambda v: polar(v).CL_best_glide / v["CL_max"]),
+                  "the best glide must be flyable (the table of best glide and minimum sink, "
+                  "the longest glide of the range figure); the minimum sink is flown at "
+                  "min(its c_L, c_L,max), flyable whenever the best glide is"),
+        Condition("the best-glide c_L over the trim c_L at V_never_exceed", "", 1.0, None,
+                  (lambda v: polar(v).CL_best_glide / _flyable(v)[0]),
+                  "the best glide must be slower than V_never_exceed"),
+        Condition("the typical speed's trim c_L over c_L,max", "", None, 1.0,
+                  (lambda v: _trim(v, polar(v), v["typical_speed"] / 3.6) / v["CL_max"]),
+                  f"{typical} must be faster than the stall"),
+        Condition("typical_speed over V_never_exceed", "", None, 1.0,
+                  (lambda v: v["typical_speed"] / v["V_never_exceed"]),
+                  f"{typical} must be flyable"),
+        Condition("the largest trim c_L of XCSoar's points", "", None, TRIM_SEARCH[1],
+                  (lambda v: max(point_trims(v))),
+                  "the chapter trims its sailplane for each of XCSoar's three speeds with "
+                  "gh.Sailplane.trim_for_speed, which trims in [1e-4, 10]"),
+        Condition("the smallest trim c_L of XCSoar's points", "", TRIM_SEARCH[0], None,
+                  (lambda v: min(point_trims(v))),
+                  "the chapter trims its sailplane for each of XCSoar's three speeds with "
+                  "gh.Sailplane.trim_for_speed, which trims in [1e-4, 10]"),
+        Condition("the polar's c_D at c_L = 10", "", None, LARGEST_CD,
+                  (lambda v: float(polar(v).CD(TRIM_SEARCH[1]))),
+                  "gh.Sailplane.trim_for_speed evaluates the glider at c_L = 10, and gh.lumped "
+                  "takes coefficients up to 1000"),
+        Condition("the report's C_L = 1.48 kg/m as a trim c_L", "", None, LARGEST_CL,
+                  (lambda v: 1.48 / (0.5 * v["rho"] * v["wing_area"])),
+                  "the chapter reads the polar at the report's trim, and gh.DragPolar takes "
+                  "c_L up to 100"),
+        Condition("the polar's c_D0", "", POLAR_FIT_BOUNDS[0][0], POLAR_FIT_BOUNDS[1][0],
+                  (lambda v: polar(v).CD0),
+                  "the search for the polar closest to XCSoar's points starts at the chapter's "
+                  "and keeps c_D0 in the box of sailplane values (rp.POLAR_FIT_BOUNDS)"),
+        Condition("oswald", "", POLAR_FIT_BOUNDS[0][1], None, (lambda v: v["oswald"]),
+                  "the search for the polar closest to XCSoar's points starts at the chapter's "
+                  "and keeps e in the box of sailplane wings (rp.POLAR_FIT_BOUNDS)"),
+        Condition("the largest damping ratio over the flyable trims", "", None, 1.0,
+                  (lambda v: _at_trims(v, oscillating)),
+                  "the phugoid figure reads a period at every flyable trim: the phugoid must "
+                  "oscillate there"),
+        Condition("dt over RK4's stability limit at the flyable trims", "", None, 1.0,
+                  (lambda v: max(v["dt"] / gh.stability_limit("rk4", _the_phugoid(
+                      _refined(v).plane.glider(c))) for c in _flyable(v))),
+                  "the chapter flies RK4 at dt and says it is inside RK4's stability limit at "
+                  "every flyable trim"),
+        Condition("the damping ratio at the typical speed", "", None, zeta_max,
+                  (lambda v: _damping(typical_glider(v))),
+                  f"{typical} reads its period from the swings of its converged solution, "
+                  f"which must oscillate and stay above {SWING_FLOOR:g} of their start over "
+                  f"{SWINGS_COUNTED} periods"),
+        Condition("the phugoid period at the typical speed", "s", None,
+                  TYPICAL_FLIGHT / SWINGS_COUNTED, (lambda v: _period(typical_glider(v))),
+                  f"{typical} ({TYPICAL_FLIGHT:g} s) reads the period from "
+                  f"{SWINGS_COUNTED} of its swings"),
+        Condition(f"the estimated work of the converged {TYPICAL_FLIGHT:g} s flight at the "
+                  "typical speed (right-hand-side evaluations)", "", None,
+                  gh.MAX_REFERENCE_EVALUATIONS,
+                  (lambda v: _reference_work(TYPICAL_FLIGHT)(typical_glider(v))),
+                  "the helper's budget for one converged solution "
+                  "(gh.MAX_REFERENCE_EVALUATIONS)"),
+        Condition("the shortest steady glide from h_start to the ground over the flyable "
+                  "trims, in phugoid periods", "", 1.0, None,
+                  (lambda v: _at_trims(v, glide_periods, min)),
+                  "each glide starts level and settles through the phugoid on its way down: "
+                  f"it must last a period, so that {GLIDE_MARGIN:g} times the steady glide's "
+                  "time reaches the ground (measured: it does from a third of one)"),
+        Condition("the estimated work of a converged glide to the ground (right-hand-side "
+                  "evaluations)", "", None, gh.MAX_REFERENCE_EVALUATIONS,
+                  (lambda v: _at_trims(v, lambda glider: _reference_work(
+                      _glide_time(v, glider))(glider))),
+                  f"the chapter flies each flyable trim from h_start = {values['h_start']:g} m "
+                  "to the ground, converged, within the helper's budget "
+                  "(gh.MAX_REFERENCE_EVALUATIONS)"),
+        Condition("the RK4 steps of the best-glide glide to the ground", "", None, GLIDE_STEPS,
+                  (lambda v: _glide_time(v, _refined(v).plane.glider(
+                      polar(v).CL_best_glide)) / v["dt"]),
+                  f"the glide from h_start = {values['h_start']:g} m at dt = "
+                  f"{values['dt']:g} s is drawn step by step (rp.GLIDE_STEPS)"),
+    ]
+
+
 def story_conditions(chapter: str, values: dict) -> list[Condition]:
-    """The conditions a ``chapter``'s story ("01_data" ... "04_validation") puts on its glider,
+    """The conditions a ``chapter``'s story ("01_data" ... "05_refinement") puts on its glider,
     from the chapter's own parameters ``values`` (its flights' lengths [s] and steps [s]).
 
     01 flies nothing: its story (signs, nullclines, coefficients) holds for every glider the
     helper accepts.  02, 03 and 04 fly the phugoid (:func:`_phugoid_conditions`); 02 also
     steps each equation alone, which must settle, and be stable at the report's coarse steps.
+    05 builds a sailplane from its own parameters: its conditions take those ``values``
+    instead of a glider (:func:`_refinement_conditions`).
     """
     if chapter == "01_data":
         return []
@@ -917,8 +1216,10 @@ def story_conditions(chapter: str, values: dict) -> list[Condition]:
                                    f"the {values['t_phase']:g} s phase-plane flights (a turn "
                                    "and a half of the spiral)",
                                    (values["V0"], values["theta0"]))
+    if chapter == "05_refinement":
+        return _refinement_conditions(values)
     raise ValueError(f"chapter must be one of 01_data, 02_step_size, 03_simulation, "
-                     f"04_validation; got {chapter!r}")
+                     f"04_validation, 05_refinement; got {chapter!r}")
 
 
 #: Points per decade of the search for a range's ends (then bisected to :data:`_RANGE_RTOL`).
@@ -942,25 +1243,18 @@ def _edge(accepted: float, refused: float, inside: Callable[[float], bool]) -> f
     return accepted
 
 
-def parameter_range(glider: Any, field: str, conditions: list[Condition]
-                    ) -> tuple[float, float] | None:
-    """The range ``(low, high)`` [the parameter's unit] of the glider's parameter ``field``
-    within which every condition holds, the other parameters as ``glider`` has them; None
-    when no value in the helper's range does.  The accepted set is taken as one interval
-    (each condition is monotonic in each parameter for the report's model): the one holding
-    the glider's own value, else the nearest one."""
-    parameter = next(p for p in glider.model.table if p.field == field)
-
-    def inside(value: float) -> bool:
-        return _holds(dataclasses.replace(glider, **{field: value}), conditions)
-
-    low_positive = parameter.low if parameter.low > 0 else parameter.high * 1e-24
-    decades = math.log10(parameter.high / low_positive)
-    grid = [parameter.low] if parameter.low == 0 else []
+def _range_of(own: float, low: float, high: float, inside: Callable[[float], bool]
+              ) -> tuple[float, float] | None:
+    """The range ``(low, high)`` of one parameter, whose own value is ``own`` and whose accepted
+    values are ``[low, high]``, within which ``inside(value)`` holds; None when no value does.
+    The accepted set is taken as one interval (each condition is monotonic in each parameter
+    for the chapters' models): the one holding ``own``, else the nearest one."""
+    low_positive = low if low > 0 else high * 1e-24
+    decades = math.log10(high / low_positive)
+    grid = [low] if low == 0 else []
     n = max(2, round(decades * _GRID_PER_DECADE) + 1)
-    grid += [low_positive * (parameter.high / low_positive) ** (k / (n - 1)) for k in range(n)]
-    grid[-1] = parameter.high
-    own = getattr(glider, field)
+    grid += [low_positive * (high / low_positive) ** (k / (n - 1)) for k in range(n)]
+    grid[-1] = high
     if own not in grid:
         grid = sorted({*grid, own})
     ok = [inside(v) for v in grid]
@@ -968,7 +1262,7 @@ def parameter_range(glider: Any, field: str, conditions: list[Condition]
         return None
     if inside(own):
         k = grid.index(own)
-    else:  # the accepted point nearest the glider's own value (in log space)
+    else:  # the accepted point nearest the own value (in log space)
         def distance(i: int) -> float:
             a, b = grid[i], own
             return abs(math.log(a / b)) if a > 0 and b > 0 else (0.0 if a == b else math.inf)
@@ -978,19 +1272,73 @@ def parameter_range(glider: Any, field: str, conditions: list[Condition]
         lo -= 1
     while hi < len(grid) - 1 and ok[hi + 1]:
         hi += 1
-    low = grid[lo] if lo == 0 else _edge(grid[lo], grid[lo - 1], inside)
-    high = grid[hi] if hi == len(grid) - 1 else _edge(grid[hi], grid[hi + 1], inside)
-    return low, high
+    return (grid[lo] if lo == 0 else _edge(grid[lo], grid[lo - 1], inside),
+            grid[hi] if hi == len(grid) - 1 else _edge(grid[hi], grid[hi + 1], inside))
+
+
+def parameter_range(glider: Any, field: str, conditions: list[Condition]
+                    ) -> tuple[float, float] | None:
+    """The range ``(low, high)`` [the parameter's unit] of the glider's parameter ``field``
+    within which every condition holds, the other parameters as ``glider`` has them; None
+    when no value in the helper's range does (:func:`_range_of`)."""
+    parameter = next(p for p in glider.model.table if p.field == field)
+
+    def inside(value: float) -> bool:
+        return _holds(dataclasses.replace(glider, **{field: value}), conditions)
+
+    return _range_of(getattr(glider, field), parameter.low, parameter.high, inside)
+
+
+def run_value_range(values: dict, parameter: RunParameter, conditions: list[Condition]
+                    ) -> tuple[float, float] | None:
+    """The range ``(low, high)`` [``parameter.unit``] of one of a chapter's own parameters
+    (``values[parameter.field]``) within which every condition on ``values`` holds, the others
+    as ``values`` has them; None when no value the helper accepts does (:func:`_range_of`)."""
+    def inside(value: float) -> bool:
+        return _holds({**values, parameter.field: value}, conditions)
+
+    return _range_of(values[parameter.field], parameter.low, parameter.high, inside)
+
+
+#: The chapters whose story is on their own parameters rather than on a Glider's, and the
+#: parameters their ranges are given for.
+RUN_VALUE_CHAPTERS = {"05_refinement": REFINED_PARAMETERS}
+
+
+def story_parameters(glider: Any, chapter: str) -> tuple:
+    """The parameters ``chapter``'s ranges are given for: its own (:data:`RUN_VALUE_CHAPTERS`)
+    or the glider's table."""
+    return RUN_VALUE_CHAPTERS.get(chapter) or glider.model.table
+
+
+def _subject(glider: Any, chapter: str, values: dict) -> Any:
+    """What ``chapter``'s conditions take: the glider (01-04), or the chapter's own parameters
+    ``values`` after checking that ``glider``, its gh.Sailplane, is built from them."""
+    if chapter not in RUN_VALUE_CHAPTERS:
+        return gh.GLIDER("glider", glider)
+    if not isinstance(glider, gh.Sailplane):
+        raise ValueError(f"glider must be {chapter}'s gh.Sailplane; got {type(glider).__name__}")
+    built = {"m": glider.m, "g": glider.g, "rho": glider.rho, "wing_area": glider.wing_area,
+             "oswald": glider.polar.e, "aspect_ratio": glider.polar.AR}
+    differs = [k for k, v in built.items() if v != values[k]]
+    if differs:
+        raise ValueError(f"glider must be built from the chapter's values; its "
+                         f"{', '.join(differs)} differ")
+    return values
 
 
 def story_range(glider: Any, chapter: str, values: dict) -> dict[str, tuple[float, float] | None]:
     """For each parameter of the glider (m [kg], g [m/s**2], CD, CL [kg/m] for the report's
-    model), the range ``(low, high)`` in its unit within which ``chapter``'s story holds
+    model), or of 05's own (:data:`REFINED_PARAMETERS`, with ``glider`` its gh.Sailplane), the
+    range ``(low, high)`` in its unit within which ``chapter``'s story holds
     (:func:`story_conditions`, from the chapter's parameters ``values``), the other
-    parameters as ``glider`` has them; None where no value does.  Computed by root finding
-    on the helper's quantities (eigenvalues, Jacobian), never typed in."""
-    gh.GLIDER("glider", glider)
+    parameters as given; None where no value does.  Computed by root finding on the helper's
+    quantities (eigenvalues, Jacobian, steady glides), never typed in."""
+    subject = _subject(glider, chapter, values)
     conditions = story_conditions(chapter, values)
+    if chapter in RUN_VALUE_CHAPTERS:
+        return {p.field: run_value_range(subject, p, conditions)
+                for p in RUN_VALUE_CHAPTERS[chapter]}
     return {p.field: parameter_range(glider, p.field, conditions) for p in glider.model.table}
 
 
@@ -1005,21 +1353,23 @@ def _inward(value: float, up: bool) -> str:
     return f"{rounded * 10.0**exponent:.3g}"
 
 
-def ranges_text(glider: Any, ranges: dict[str, tuple[float, float] | None]) -> str:
-    """The ranges of :func:`story_range` in words, one parameter after another, each end to
-    3 significant figures rounded inwards."""
+def ranges_text(parameters: tuple, ranges: dict[str, tuple[float, float] | None]) -> str:
+    """The ranges of :func:`story_range` for ``parameters`` (:func:`story_parameters`) in
+    words, one parameter after another, each end to 3 significant figures rounded inwards."""
     parts = []
-    for p in glider.model.table:
+    for p in parameters:
         r = ranges[p.field]
         parts.append(f"no value of {p.field}" if r is None else
-                     f"{p.field} {_inward(r[0], True)} to {_inward(r[1], False)} {p.unit}")
+                     f"{p.field} {_inward(r[0], True)} to {_inward(r[1], False)}"
+                     + (f" {p.unit}" if p.unit else ""))
     return ", ".join(parts)
 
 
 def check_story(glider: Any, chapter: str, values: dict) -> str:
     """Check that ``chapter``'s story holds for ``glider`` and return, for the chapter to
-    print, the range of each of its parameters (m [kg], g [m/s**2], CD, CL [kg/m]) that the
-    story holds for, the others as this run has them (:func:`story_range`).
+    print, the range of each of its parameters (m [kg], g [m/s**2], CD, CL [kg/m]; 05's own,
+    :data:`REFINED_PARAMETERS`, with ``glider`` its gh.Sailplane) that the story holds for,
+    the others as this run has them (:func:`story_range`).
 
     Raises a ValueError when a condition fails (:func:`story_conditions`), naming the
     parameters that differ from the report's, their values, the condition with its computed
@@ -1027,30 +1377,36 @@ def check_story(glider: Any, chapter: str, values: dict) -> str:
     with the others as given.
     """
     conditions = story_conditions(chapter, values)
+    subject = _subject(glider, chapter, values)
+    parameters = story_parameters(glider, chapter)
     ranges = story_range(glider, chapter, values)
-    failed = [c for c in conditions if not c.holds(glider)]
+    failed = [c for c in conditions if not c.holds(subject)]
     if not failed:
         where = ("every glider the helper accepts: this chapter flies nothing" if not conditions
                  else "each with the other parameters as in this run; outside, the chapter "
                  "stops at this cell and says why")
-        return textwrap.fill(f"This chapter's story holds for {ranges_text(glider, ranges)} "
+        return textwrap.fill(f"This chapter's story holds for {ranges_text(parameters, ranges)} "
                              f"({where}).", width=88)
-    moved = [p for p in glider.model.table
-             if getattr(glider, p.field) != getattr(REPORT_GLIDER, p.field, p.default)]
-    named = ", ".join(f"{p.field} = {getattr(glider, p.field):g} {p.unit}"
-                      for p in moved or glider.model.table)
+    def value_of(p: Any) -> float:
+        return subject[p.field] if chapter in RUN_VALUE_CHAPTERS else getattr(glider, p.field)
+
+    moved = [p for p in parameters if value_of(p) != (
+        p.default if chapter in RUN_VALUE_CHAPTERS
+        else getattr(REPORT_GLIDER, p.field, p.default))]
+    named = ", ".join(f"{p.field} = {value_of(p):g}" + (f" {p.unit}" if p.unit else "")
+                      for p in moved or parameters)
     broken = []
     for c in failed:
         try:
-            value = c.quantity(glider)
+            value = c.quantity(subject)
             bounds = [b for b in (c.low, c.high) if b is not None]
             digits = 3 if all(f"{value:.3g}" != f"{b:.3g}" for b in bounds) else 7
             shown = f"is {value:.{digits}g}{' ' + c.unit if c.unit else ''}"
-        except ValueError as why:
+        except (ValueError, ArithmeticError) as why:
             shown = f"does not exist ({why})"
         if c.name == "the phugoid period" and shown.startswith("is inf"):
             shown = "does not exist (the eigenvalues are real: nothing oscillates)"
         broken.append(f"{c.name} {shown}; this chapter's story needs {c.needs()} ({c.why})")
     raise ValueError(f"{chapter}'s story does not hold for this glider ({named}): "
                      + "; ".join(broken) + ". With the other parameters as given it holds for "
-                     + ranges_text(glider, ranges) + ".")
+                     + ranges_text(parameters, ranges) + ".")

@@ -122,3 +122,120 @@ def test_each_chapter_checks_its_glider(chapter):
                and "glider =" in c.source and "rp.this_run" in c.source]
     assert f'rp.check_story(glider, "{chapter}", run_values)' in cell.source
     assert "story holds for m" in "".join(o.get("text", "") for o in cell.outputs)
+
+
+# Chapter 05: the range is on its own parameters (rp.REFINED_PARAMETERS), the story on the
+# gh.Sailplane it builds from them.
+REFINED = "05_refinement"
+
+
+@pytest.fixture(scope="module")
+def refined_values():
+    return chapter_values(REFINED)
+
+
+@pytest.fixture(scope="module")
+def refined_ranges(refined_values):
+    return rp.story_range(rp.refined_sailplane(refined_values), REFINED, refined_values)
+
+
+def test_the_report_sailplane_is_inside(refined_values, refined_ranges):
+    for p in rp.REFINED_PARAMETERS:
+        low, high = refined_ranges[p.field]
+        assert low < refined_values[p.field] <= high
+    text = rp.check_story(rp.refined_sailplane(refined_values), REFINED, refined_values)
+    assert text.startswith("This chapter's story holds for m ")
+
+
+def test_the_refined_defaults_are_the_notebooks(refined_values):
+    assert {p.field: p.default for p in rp.REFINED_PARAMETERS} == {
+        p.field: refined_values[p.field] for p in rp.REFINED_PARAMETERS}
+
+
+@pytest.mark.parametrize("field", [p.field for p in rp.REFINED_PARAMETERS])
+def test_a_refined_range_is_inside_what_the_helper_accepts(refined_values, field):
+    parameter = next(p for p in rp.REFINED_PARAMETERS if p.field == field)
+    values = {**refined_values, field: parameter.high * (1 + 1e-9)}
+    with pytest.raises(ValueError):  # the helper itself refuses just beyond its end
+        polar = gh.DragPolar.with_best_glide(values["best_glide"], e=values["oswald"],
+                                             AR=values["aspect_ratio"])
+        gh.Sailplane(polar, m=values["m"], g=values["g"], rho=values["rho"],
+                     wing_area=values["wing_area"]).glider(values["CL_max"])
+
+
+@pytest.mark.parametrize("field", [p.field for p in rp.REFINED_PARAMETERS])
+def test_the_refined_ends_are_accepted_and_just_beyond_refused(refined_values, refined_ranges,
+                                                               field):
+    parameter = next(p for p in rp.REFINED_PARAMETERS if p.field == field)
+    low, high = refined_ranges[field]
+    for end in (low, high):
+        values = {**refined_values, field: end}
+        rp.check_story(rp.refined_sailplane(values), REFINED, values)  # raises if refused
+    beyond = [v for v in (low * (1 - 1e-6), high * (1 + 1e-6))
+              if parameter.low < v < parameter.high]
+    assert beyond  # every range but oswald's top (the helper's e = 1) ends inside
+    for value in beyond:
+        values = {**refined_values, field: value}
+        with pytest.raises(ValueError, match=rf"\({field} = .*story needs"):
+            rp.check_story(rp.refined_sailplane(values), REFINED, values)
+
+
+def test_the_refined_ranges_follow_the_scaling(refined_values, refined_ranges):
+    # The trim at a speed goes as m g / (rho S): the heaviest m, the largest g and the
+    # smallest rho and S are one bound, the typical speed's trim at c_L,max.
+    m_high = refined_ranges["m"][1]
+    assert refined_ranges["g"][1] == pytest.approx(refined_values["g"] * m_high
+                                                   / refined_values["m"], rel=1e-6)
+    assert refined_ranges["rho"][0] == pytest.approx(refined_values["rho"] * refined_values["m"]
+                                                     / m_high, rel=1e-6)
+    # The best glide's c_L is pi e AR / (2 L/D): its bound at c_L,max is exact.
+    assert refined_ranges["best_glide"][0] == pytest.approx(
+        math.pi * refined_values["oswald"] * refined_values["aspect_ratio"]
+        / (2 * refined_values["CL_max"]), rel=1e-8)
+
+
+def test_the_closed_form_speed_is_the_models(refined_values):
+    plane = rp.refined_sailplane(refined_values)
+    for CL in (0.05, 0.5, 1.4, 9.0):
+        assert rp._speed(refined_values, plane.polar, CL) == pytest.approx(
+            plane.speed_polar([CL]).V[0], rel=1e-12)
+    assert rp._trim(refined_values, plane.polar, 93 / 3.6) == pytest.approx(
+        plane.trim_for_speed(93 / 3.6), rel=1e-9)
+
+
+def test_a_refined_refusal_names_parameter_quantity_and_ranges(refined_values):
+    values = {**refined_values, "m": 1000.0}
+    with pytest.raises(ValueError) as refused:
+        rp.check_story(rp.refined_sailplane(values), REFINED, values)
+    message = str(refused.value)
+    assert "(m = 1000 kg)" in message
+    assert ("the typical speed's trim c_L over c_L,max is 1.71; this chapter's story needs "
+            "at most 1") in message
+    for p in rp.REFINED_PARAMETERS:  # every parameter's range
+        assert re.search(rf"\b{p.field}\b", message.split("holds for")[-1])
+
+
+def test_a_never_exceed_speed_beyond_the_dive_is_said_in_words(refined_values):
+    values = {**refined_values, "m": 20.0}
+    with pytest.raises(ValueError, match=r"does not exist \(V_never_exceed = 220 km/h is faster "
+                                         r"than the vertical dive"):
+        rp.check_story(rp.refined_sailplane(values), REFINED, values)
+
+
+def test_a_sailplane_not_built_from_the_values_is_refused(refined_values):
+    with pytest.raises(ValueError, match="glider must be built from the chapter's values; its "
+                                         "m differ"):
+        rp.check_story(rp.refined_sailplane({**refined_values, "m": 400.0}), REFINED,
+                       refined_values)
+    with pytest.raises(ValueError, match=r"glider must be 05_refinement's gh\.Sailplane"):
+        rp.check_story(gh.Glider(), REFINED, refined_values)
+
+
+def test_the_refined_chapter_checks_its_sailplane():
+    import nbformat
+
+    nb = nbformat.read(NOTEBOOKS / f"{REFINED}.ipynb", as_version=4)
+    (cell,) = [c for c in nb.cells
+               if c.cell_type == "code" and "cirrus = gh.Sailplane(" in c.source]
+    assert f'rp.check_story(cirrus, "{REFINED}", run_values)' in cell.source
+    assert "story holds for m" in "".join(o.get("text", "") for o in cell.outputs)

@@ -339,33 +339,45 @@ def command_cases(_words: list[str]) -> int:
     return sweep(cases_plan(), BUILD / "cases", "cases")
 
 
-#: The chapters whose story has a documented range (reproduction.story_conditions).
+#: The chapters whose story has a documented range on their glider's parameters, and those
+#: whose range is on their own (reproduction.story_conditions, RUN_VALUE_CHAPTERS).
 STORY_CHAPTERS = ("01_data", "02_step_size", "03_simulation", "04_validation")
+REFINED_CHAPTERS = tuple(rp.RUN_VALUE_CHAPTERS)
 #: How far beyond a range's end a run must be refused [relative].
 BEYOND = 1e-6
 
 
-def ends_plan() -> list[tuple[str, str, str, float, bool]]:
-    """The runs of ``make ends``: every story chapter with each of its glider's parameters at
-    each end of the range its story holds for (``rp.story_range`` at the chapter's defaults,
-    the others at the report's values), and just beyond each end (:data:`BEYOND`).  Each run
-    is ``(chapter, parameter, "low"/"high", value, refused)``: ``refused`` when it lies
-    beyond and must stop at the check, naming the parameter."""
+def ends_plan() -> list[tuple[str, str, str, float | None, bool]]:
+    """The runs of ``make ends``: every story chapter with each of its glider's parameters (05:
+    its own, rp.REFINED_PARAMETERS) at each end of the range its story holds for
+    (``rp.story_range`` at the chapter's defaults, the others at the report's values), and
+    just beyond each end (:data:`BEYOND`).  Each run is ``(chapter, parameter, "low"/"high",
+    value, refused)``: ``refused`` when it lies beyond and must stop at the check, naming the
+    parameter.  Where 05's range ends at the helper's own end, there is nothing beyond to
+    run (value None): the helper refuses it under its own name."""
     import papermill
 
     import glider_helpers as gh
 
     plan = []
-    for name in STORY_CHAPTERS:
+    for name in STORY_CHAPTERS + REFINED_CHAPTERS:
         defaults = {key: parse_value(entry["default"]) for key, entry in
                     papermill.inspect_notebook(str(NOTEBOOKS / f"{name}.ipynb")).items()}
-        glider = gh.Glider(**{p.field: defaults[p.field] for p in gh.PARAMETERS})
+        if name in REFINED_CHAPTERS:
+            glider = rp.refined_sailplane(defaults)
+            accepted = {p.field: (p.low, p.high) for p in rp.RUN_VALUE_CHAPTERS[name]}
+        else:
+            glider = gh.Glider(**{p.field: defaults[p.field] for p in gh.PARAMETERS})
+            accepted = {}
         ranges = rp.story_range(glider, name, defaults)
         for field, (low, high) in ranges.items():
             plan += [(name, field, "low", low, False), (name, field, "high", high, False)]
             below = low * (1 - BEYOND) if low > 0 else -BEYOND
-            plan += [(name, field, "low", below, True),
-                     (name, field, "high", high * (1 + BEYOND), True)]
+            above = high * (1 + BEYOND)
+            if field in accepted:
+                below = None if low <= accepted[field][0] else below
+                above = None if high >= accepted[field][1] else above
+            plan += [(name, field, "low", below, True), (name, field, "high", above, True)]
     return plan
 
 
@@ -389,14 +401,18 @@ def _ends_run(name: str, field: str, value: float, refused: bool, folder: Path
 
 
 def command_ends(_words: list[str]) -> int:
-    """``make ends``: :func:`ends_plan` into build/ends/, two at a time, and a table of what
-    each run did; 1 unless every end ran to the end and every run beyond was refused."""
+    """``make ends``: :func:`ends_plan` (``NB=...``: those chapters' part) into build/ends/,
+    two at a time, and a table of what each run did; 1 unless every end ran to the end and
+    every run beyond was refused (or lies beyond the helper's own end)."""
     folder = BUILD / "ends"
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
     os.environ.pop(course.ENDS_ENV, None)
     os.environ[course.ANSWERS_ENV] = "1"  # each model answer runs as well
     plan = ends_plan()
+    wanted = {Path(name).stem for name in os.environ.get("NB", "").split()}
+    if wanted:  # NB=05_refinement: that chapter's part of the plan only
+        plan = [run for run in plan if run[0] in wanted]
     start = time.perf_counter()
     rows: dict[int, dict[str, object]] = {}
 
@@ -405,8 +421,11 @@ def command_ends(_words: list[str]) -> int:
         print(f"[{len(rows)}/{len(plan)}] {rows[k]['run']}: {rows[k]['status']} "
               f"({rows[k]['seconds']} s)", flush=True)
 
-    side_by_side([(_ends_run, (name, field, value, refused, folder))
-                  for name, field, _end, value, refused in plan], done)
+    runs = [k for k, (*_, value, _refused) in enumerate(plan) if value is not None]
+    for k in set(range(len(plan))) - set(runs):  # the helper's own end: nothing beyond it
+        rows[k] = {"status": "the helper's end (nothing beyond)"}
+    side_by_side([(_ends_run, plan[k][:2] + plan[k][3:] + (folder,)) for k in runs],
+                 lambda j, run: done(runs[j], run))
     table = [["chapter", "parameter", "end", "value", "at the end", "just beyond"]]
     bad = []
     for k in range(0, len(plan), 4):  # low, high, below the low, above the high
@@ -416,7 +435,8 @@ def command_ends(_words: list[str]) -> int:
             table.append([name, field, end, f"{plan[k + j][3]:.6g}",
                           "ran to its end" if at["status"] == "ok" else
                           f"FAILED: {at['error']}", str(beyond["status"])])
-            if at["status"] != "ok" or beyond["status"] != "refused by name":
+            if at["status"] != "ok" or beyond["status"] not in (
+                    "refused by name", "the helper's end (nothing beyond)"):
                 bad.append(f"{name} {field} {end}")
     widths = [max(len(row[c]) for row in table) for c in range(4)]
     lines = [" | ".join(f"{cell:<{w}}" for cell, w in zip(row[:4], widths, strict=True))
