@@ -399,7 +399,9 @@ def simulate(glider: Any, V0: Any, theta0: Any, t_end: float, dt: float, method:
     or an RK4 stage would take V to <= 0 stops at its last valid step with status
     ``"zero_speed"``; a non-finite state with ``"diverged"``; theta is never wrapped.  The
     start -- ``V0`` [m/s, > 0], ``theta0`` [rad], ``x0``, ``y0`` [m] -- may be 1-D arrays: a
-    batch, each member bit for bit as it would fly alone.  ``t_end`` [s] in (0, 1e9], ``dt``
+    batch, each member bit for bit as it would fly alone (where numpy's functions give
+    math's bits, as sin and cos do for the report's model; numpy's tanh, for one, differs
+    from math's in the last bit).  ``t_end`` [s] in (0, 1e9], ``dt``
     [s] in (0, t_end]; ``sample_every=k`` keeps every k-th step and the last (None: start and
     end).  ``ground`` [m], below ``y0``, ends a single flight where it comes down to that
     height, as :func:`reference` does (status ``"ok"``, the last sample the touchdown, linear
@@ -514,7 +516,9 @@ def jacobian(glider: Any, V: float | None = None, theta: float | None = None,
 @accepts(glider=GLIDER, y=number("m"))
 def eigenvalues(glider: Any, y: float = 0.0) -> np.ndarray:
     """Eigenvalues [1/s] of the Jacobian at the steady glide at height ``y`` [m], positive
-    imaginary part first (a complex pair, a stable spiral, for the report's gliders).
+    imaginary part first (a complex pair, a stable spiral, for the report's gliders).  For
+    rates that depend on y it is the (V, theta) Jacobian at that height held fixed: the
+    linearisation of a glide steady only while y changes slowly (dy/dt's coupling is left out).
     """
     lam = np.linalg.eigvals(jacobian(glider, y=y)).astype(complex)
     return np.array(sorted(lam, key=lambda z: (-z.imag, -z.real)))

@@ -762,15 +762,27 @@ def _euler_growth(dt: float, t_flight: float) -> Callable[[Any], float]:
     return growth
 
 
+#: How the converged solution's cost of a period falls as the swing decays, as
+#: exp(-WORK_DECAY sigma t) for a swing decaying as exp(-sigma t): DOP853's steps lengthen as
+#: the swing shrinks.  Measured on the 2000 s flight from (5 m/s, -0.2 rad) at rtol = atol =
+#: 1e-13 for C_D in {0, 0.005, 0.04, 0.2} x C_L in {1.48, 6.5, 20} kg/m, 0.24 is the largest
+#: value that never underestimates; 0.2 keeps a margin, and its estimates are 1.0-2.0 times
+#: the evaluations counted (charging full periods until the swing had decayed to 1e-6 gave up
+#: to 4.7 times, and refused C_L = 6.6 kg/m, which costs 28% of the budget).
+WORK_DECAY = 0.2
+
+
 def _reference_work(t_flight: float) -> Callable[[Any], float]:
     """An estimate of the right-hand-side evaluations [-] of a converged flight of
-    ``t_flight`` [s]: :data:`EVALUATIONS_PER_SWING` for each period the swing lasts before it
-    has decayed to :data:`SWING_FLOOR` of its start (at most the whole flight)."""
+    ``t_flight`` [s]: :data:`EVALUATIONS_PER_SWING` a period, each period's cost falling as
+    the swing decays (:data:`WORK_DECAY`)."""
     def work(glider: Any) -> float:
         lam = _the_phugoid(glider)
-        lasting = t_flight if lam.real >= 0 else min(t_flight, math.log(1 / SWING_FLOOR)
-                                                     / -lam.real)
-        return EVALUATIONS_PER_SWING * lasting / _period(glider) if lam.imag > 0 else 0.0
+        if lam.imag <= 0:
+            return 0.0
+        rate = WORK_DECAY * max(-lam.real, 0.0)  # 1/s
+        lasting = t_flight if rate * t_flight < 1e-9 else -math.expm1(-rate * t_flight) / rate
+        return EVALUATIONS_PER_SWING * lasting / _period(glider)
     return work
 
 
@@ -960,19 +972,18 @@ def _speed(values: dict, polar: Any, CL: float) -> float:
 
 
 def _trim(values: dict, polar: Any, V: float) -> float:
-    """The trim c_L [-] whose steady glide flies at ``V`` [m/s] (root finding in log c_L on
-    :func:`_speed`, which falls with c_L); inf or 0 beyond the trims 1e-15 to 1e15."""
-    from scipy.optimize import brentq
-
-    def miss(log_CL: float) -> float:
-        return math.log(_speed(values, polar, math.exp(log_CL)) / V)
-
-    low, high = math.log(1e-15), math.log(1e15)
-    if miss(low) < 0:
+    """The trim c_L [-] whose steady glide flies at ``V`` [m/s], in closed form: :func:`_speed`
+    is V**2 = 2 m g / (rho S sqrt(c_L**2 + c_D**2)), so with K = 2 m g / (rho S V**2) and
+    c_D = c_D0 + k c_L**2, u = c_L**2 solves k**2 u**2 + (1 + 2 k c_D0) u = K**2 - c_D0**2.
+    0 where V is faster than the vertical dive (K <= c_D0), inf beyond a trim of 1e15."""
+    K = 2 * values["m"] * values["g"] / (values["rho"] * values["wing_area"] * V**2)
+    CD0, k = polar.CD0, polar.induced_factor
+    excess = (K - CD0) * (K + CD0)
+    if excess <= 0:
         return 0.0
-    if miss(high) > 0:
-        return math.inf
-    return math.exp(brentq(miss, low, high, xtol=1e-14))
+    b = 1 + 2 * k * CD0
+    u = 2 * excess / (b + math.sqrt(b * b + 4 * k * k * excess))  # the root without cancelling
+    return math.sqrt(u) if u < 1e30 else math.inf
 
 
 _REFINED_CACHE: dict[tuple, _Refined] = {}
@@ -1188,10 +1199,11 @@ def story_conditions(chapter: str, values: dict) -> list[Condition]:
         return []
     if chapter == "02_step_size":
         return [
-            *_phugoid_conditions(values["t_flight"], values["dt_report"], values["t_study"], 2,
-                                 f"the first {values['t_study']:g} s, where the chapter "
+            *_phugoid_conditions(values["t_flight"], values["dt_report"], values["t_early"], 2,
+                                 f"the first {values['t_early']:g} s, where the chapter "
                                  "compares Euler's and the converged peak intervals",
                                  (values["V0"], values["theta0"])),
+
             Condition("the settling rate of the angle study", "1/s",
                       5 / values["t_study"], 1 / values["dt_angle"],
                       _angle_study_rate(values),
@@ -1209,7 +1221,9 @@ def story_conditions(chapter: str, values: dict) -> list[Condition]:
     if chapter == "03_simulation":
         return _phugoid_conditions(values["t_end"], values["dt"], values["t_end"], 6,
                                    f"the {values['t_end']:g} s flight: three for its first "
-                                   "swings, three for the centre-of-swing fit",
+                                   "swings, three more for the centre-of-swing fit over its last "
+                                   "three periods (where the swing has died out by then, the fit "
+                                   "says so: 'no swing is left')",
                                    (values["V0"], values["theta0"]))
     if chapter == "04_validation":
         return _phugoid_conditions(values["t_flight"], values["dt"], values["t_phase"], 1.5,
@@ -1222,9 +1236,13 @@ def story_conditions(chapter: str, values: dict) -> list[Condition]:
                      f"04_validation, 05_refinement; got {chapter!r}")
 
 
-#: Points per decade of the search for a range's ends (then bisected to :data:`_RANGE_RTOL`).
+#: Points per decade of the search for a range where the run's own value is refused (then
+#: bisected to :data:`_RANGE_RTOL`); where it is accepted, the search steps out from it a
+#: decade at a time instead (a few evaluations, not a scan of 24 decades).
 _GRID_PER_DECADE = 8
-_RANGE_RTOL = 1e-10
+#: How close a range's end is found [-, relative]: a tenth of the 1e-6 that make ends steps
+#: beyond each end, and far below the 3 figures a chapter prints.
+_RANGE_RTOL = 1e-7
 
 
 def _holds(glider: Any, conditions: list[Condition]) -> bool:
@@ -1243,30 +1261,46 @@ def _edge(accepted: float, refused: float, inside: Callable[[float], bool]) -> f
     return accepted
 
 
+def _end_from(own: float, bound: float, inside: Callable[[float], bool]) -> float:
+    """The end of the accepted interval that holds ``own`` towards ``bound`` (the helper's
+    own end of the range): ``bound`` itself if accepted, else a decade at a time from
+    ``own`` until refused, then :func:`_edge`."""
+    if inside(bound):
+        return bound
+    last, factor = own, 10.0 if bound > own else 0.1
+    tiny = abs(own) * 1e-24  # towards a bound of 0: its own decades end somewhere
+    while True:
+        step = last * factor if last > 0 else (bound if bound > own else tiny)
+        if (step >= bound) if bound > own else (step <= bound or step < tiny):
+            return _edge(last, bound, inside)
+        if not inside(step):
+            return _edge(last, step, inside)
+        last = step
+
+
 def _range_of(own: float, low: float, high: float, inside: Callable[[float], bool]
               ) -> tuple[float, float] | None:
     """The range ``(low, high)`` of one parameter, whose own value is ``own`` and whose accepted
     values are ``[low, high]``, within which ``inside(value)`` holds; None when no value does.
     The accepted set is taken as one interval (each condition is monotonic in each parameter
     for the chapters' models): the one holding ``own``, else the nearest one."""
+    if inside(own):
+        return _end_from(own, low, inside), _end_from(own, high, inside)
     low_positive = low if low > 0 else high * 1e-24
     decades = math.log10(high / low_positive)
     grid = [low] if low == 0 else []
     n = max(2, round(decades * _GRID_PER_DECADE) + 1)
     grid += [low_positive * (high / low_positive) ** (k / (n - 1)) for k in range(n)]
     grid[-1] = high
-    if own not in grid:
-        grid = sorted({*grid, own})
     ok = [inside(v) for v in grid]
     if not any(ok):
         return None
-    if inside(own):
-        k = grid.index(own)
-    else:  # the accepted point nearest the own value (in log space)
-        def distance(i: int) -> float:
-            a, b = grid[i], own
-            return abs(math.log(a / b)) if a > 0 and b > 0 else (0.0 if a == b else math.inf)
-        k = min((i for i in range(len(grid)) if ok[i]), key=distance)
+
+    def distance(i: int) -> float:  # from the own value, in log space
+        a, b = grid[i], own
+        return abs(math.log(a / b)) if a > 0 and b > 0 else (0.0 if a == b else math.inf)
+
+    k = min((i for i in range(len(grid)) if ok[i]), key=distance)
     lo = hi = k
     while lo > 0 and ok[lo - 1]:
         lo -= 1

@@ -62,12 +62,13 @@ def test_the_first_chapter_holds_over_the_helpers_ranges(ranges):
 
 
 def test_the_period_bound_follows_the_scaling(glider, ranges):
-    # T goes as sqrt(m): the mass at the 02 period bound (2 periods in t_study) is exact.
-    values = chapter_values("02_step_size")
+    # T goes as sqrt(m): the mass at a period bound is exact (03: six periods in t_end; 02: two
+    # in t_early, where it compares the peak intervals).
     period = gh.phugoid_period(glider)
-    bound = values["t_study"] / 2
-    assert ranges["02_step_size"]["m"][1] == pytest.approx(glider.m * (bound / period) ** 2,
-                                                           rel=1e-8)
+    for chapter, bound in (("03_simulation", chapter_values("03_simulation")["t_end"] / 6),
+                           ("02_step_size", chapter_values("02_step_size")["t_early"] / 2)):
+        assert ranges[chapter]["m"][1] == pytest.approx(glider.m * (bound / period) ** 2,
+                                                        rel=1e-6)
 
 
 def test_a_refusal_names_parameter_quantity_and_ranges(glider):
@@ -191,7 +192,7 @@ def test_the_refined_ranges_follow_the_scaling(refined_values, refined_ranges):
     # The best glide's c_L is pi e AR / (2 L/D): its bound at c_L,max is exact.
     assert refined_ranges["best_glide"][0] == pytest.approx(
         math.pi * refined_values["oswald"] * refined_values["aspect_ratio"]
-        / (2 * refined_values["CL_max"]), rel=1e-8)
+        / (2 * refined_values["CL_max"]), rel=1e-6)
 
 
 def test_the_closed_form_speed_is_the_models(refined_values):
@@ -239,3 +240,13 @@ def test_the_refined_chapter_checks_its_sailplane():
                if c.cell_type == "code" and "cirrus = gh.Sailplane(" in c.source]
     assert f'rp.check_story(cirrus, "{REFINED}", run_values)' in cell.source
     assert "story holds for m" in "".join(o.get("text", "") for o in cell.outputs)
+
+
+@pytest.mark.parametrize(("CD", "CL"), [(0.04, 1.48), (0.2, 1.48), (0.005, 6.5)])
+def test_the_work_estimate_never_undercounts_the_converged_flight(CD, CL):
+    """What the story conditions charge a converged 2000 s flight is at least what it costs
+    (counted), and not much more (the bound would refuse gliders it could fly)."""
+    glider = gh.Glider(CD=CD, CL=CL)
+    counted = gh.reference(glider, 5.0, -0.2, 2000.0, rtol=1e-13, atol=1e-13).rhs_evaluations
+    estimate = rp._reference_work(2000.0)(glider)
+    assert counted <= estimate <= 2.5 * counted
