@@ -1094,8 +1094,8 @@ def _refinement_conditions(values: dict) -> list[Condition]:
     typical = f"the flight at typical_speed = {values['typical_speed']:g} km/h"
     return [
         Condition("c_L,max", "", None, TRIM_SEARCH[1], (lambda v: v["CL_max"]),
-                  "gh.Sailplane.trim_for_speed trims in [1e-4, 10]: every flyable trim must be "
-                  "one it finds"),
+                  "gh.Sailplane.trim_for_speed trims in [1e-4, 10], and the typical speed's "
+                  "trim, at most c_L,max, must be one it finds"),
         Condition("the trim c_L at V_never_exceed", "", TRIM_SEARCH[0], None,
                   (lambda v: _flyable(v)[0]),
                   "the chapter trims for V_never_exceed, the fast end of its flyable speeds, "
@@ -1167,9 +1167,10 @@ def _refinement_conditions(values: dict) -> list[Condition]:
         Condition("the shortest steady glide from h_start to the ground over the flyable "
                   "trims, in phugoid periods", "", 1.0, None,
                   (lambda v: _at_trims(v, glide_periods, min)),
-                  "each glide starts level and settles through the phugoid on its way down: "
-                  f"it must last a period, so that {GLIDE_MARGIN:g} times the steady glide's "
-                  "time reaches the ground (measured: it does from a third of one)"),
+                  "each glide starts level and settles through the phugoid on its way down, "
+                  f"and its flight of {GLIDE_MARGIN:g} times the steady glide's time must reach "
+                  "the ground: measured, it does from a third of a period; a whole one keeps a "
+                  "threefold margin"),
         Condition("the estimated work of a converged glide to the ground (right-hand-side "
                   "evaluations)", "", None, gh.MAX_REFERENCE_EVALUATIONS,
                   (lambda v: _at_trims(v, lambda glider: _reference_work(
@@ -1271,7 +1272,9 @@ def _end_from(own: float, bound: float, inside: Callable[[float], bool]) -> floa
     tiny = abs(own) * 1e-24  # towards a bound of 0: its own decades end somewhere
     while True:
         step = last * factor if last > 0 else (bound if bound > own else tiny)
-        if (step >= bound) if bound > own else (step <= bound or step < tiny):
+        if bound < own and step < tiny:  # every value down to 1e-24 of own is accepted
+            return last
+        if step >= bound if bound > own else step <= bound:
             return _edge(last, bound, inside)
         if not inside(step):
             return _edge(last, step, inside)
@@ -1376,26 +1379,36 @@ def story_range(glider: Any, chapter: str, values: dict) -> dict[str, tuple[floa
     return {p.field: parameter_range(glider, p.field, conditions) for p in glider.model.table}
 
 
-def _inward(value: float, up: bool) -> str:
-    """A range end to 3 significant figures, rounded into the range (``up`` for a low end),
-    so that the printed number is itself accepted."""
+def _inward(value: float, up: bool, digits: int = 3) -> str:
+    """A range end to ``digits`` significant figures, rounded into the range (``up`` for a
+    low end).  An end within 1e-6 of a round number is that number: the search finds an end
+    to :data:`_RANGE_RTOL`, just inside it (0.30000001 for a bound of 0.3)."""
     if value == 0 or not math.isfinite(value):
         return f"{value:g}"
-    exponent = math.floor(math.log10(abs(value))) - 2
+    exponent = math.floor(math.log10(abs(value))) - (digits - 1)
     scaled = value / 10.0**exponent
-    rounded = (math.ceil(scaled * (1 - 1e-12)) if up else math.floor(scaled * (1 + 1e-12)))
-    return f"{rounded * 10.0**exponent:.3g}"
+    rounded = (math.ceil(scaled * (1 - 1e-6)) if up else math.floor(scaled * (1 + 1e-6)))
+    return f"{rounded * 10.0**exponent:.{digits}g}"
 
 
-def ranges_text(parameters: tuple, ranges: dict[str, tuple[float, float] | None]) -> str:
+def ranges_text(parameters: tuple, ranges: dict[str, tuple[float, float] | None],
+                own: dict[str, float] | None = None) -> str:
     """The ranges of :func:`story_range` for ``parameters`` (:func:`story_parameters`) in
-    words, one parameter after another, each end to 3 significant figures rounded inwards."""
+    words, one parameter after another, each end to 3 significant figures rounded inwards,
+    or to as many more as the run's ``own`` values need to be seen inside (rho 1.224, not
+    1.23, for a run at 1.225)."""
     parts = []
     for p in parameters:
         r = ranges[p.field]
-        parts.append(f"no value of {p.field}" if r is None else
-                     f"{p.field} {_inward(r[0], True)} to {_inward(r[1], False)}"
-                     + (f" {p.unit}" if p.unit else ""))
+        if r is None:
+            parts.append(f"no value of {p.field}")
+            continue
+        value = (own or {}).get(p.field)
+        for digits in range(3, 8):
+            low, high = _inward(r[0], True, digits), _inward(r[1], False, digits)
+            if value is None or float(low) <= value <= float(high):
+                break
+        parts.append(f"{p.field} {low} to {high}" + (f" {p.unit}" if p.unit else ""))
     return ", ".join(parts)
 
 
@@ -1415,11 +1428,14 @@ def check_story(glider: Any, chapter: str, values: dict) -> str:
     parameters = story_parameters(glider, chapter)
     ranges = story_range(glider, chapter, values)
     failed = [c for c in conditions if not c.holds(subject)]
+    own = {p.field: (subject[p.field] if chapter in RUN_VALUE_CHAPTERS
+                     else getattr(glider, p.field)) for p in parameters}
     if not failed:
         where = ("every glider the helper accepts: this chapter flies nothing" if not conditions
                  else "each with the other parameters as in this run; outside, the chapter "
                  "stops at this cell and says why")
-        return textwrap.fill(f"This chapter's story holds for {ranges_text(parameters, ranges)} "
+        return textwrap.fill(f"This chapter's story holds for "
+                             f"{ranges_text(parameters, ranges, own)} "
                              f"({where}).", width=88)
     def value_of(p: Any) -> float:
         return subject[p.field] if chapter in RUN_VALUE_CHAPTERS else getattr(glider, p.field)

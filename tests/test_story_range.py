@@ -250,3 +250,15 @@ def test_the_work_estimate_never_undercounts_the_converged_flight(CD, CL):
     counted = gh.reference(glider, 5.0, -0.2, 2000.0, rtol=1e-13, atol=1e-13).rhs_evaluations
     estimate = rp._reference_work(2000.0)(glider)
     assert counted <= estimate <= 2.5 * counted
+
+
+def test_a_round_end_prints_round_and_the_runs_own_value_is_inside_what_is_printed():
+    # The search stops just inside an end (to 1e-7): a bound of 0.3 reads 0.3, not 0.301.
+    assert rp._inward(0.30000001, True) == "0.3" and rp._inward(9.9999995, False) == "10"
+    parameter = gh.PARAMETERS[0]
+    assert rp.ranges_text((parameter,), {"m": (1.2237, 13.2)}, {"m": 1.225}) == \
+        "m 1.224 to 13.2 kg"
+
+
+def test_towards_a_refused_zero_the_search_stops_at_a_tiny_value():
+    assert rp._end_from(1.0, 0.0, lambda v: v > 0) == pytest.approx(1e-24)
