@@ -35,6 +35,7 @@ from traitlets import CaselessStrEnum, default
 
 import course
 import reproduction as rp
+import story_range as sr
 from book.cache import CELL_METADATA, file_digest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -342,15 +343,15 @@ def command_cases(_words: list[str]) -> int:
 #: The chapters whose story has a documented range on their glider's parameters, and those
 #: whose range is on their own (reproduction.story_conditions, RUN_VALUE_CHAPTERS).
 STORY_CHAPTERS = ("01_data", "02_step_size", "03_simulation", "04_validation")
-REFINED_CHAPTERS = tuple(rp.RUN_VALUE_CHAPTERS)
+REFINED_CHAPTERS = tuple(sr.RUN_VALUE_CHAPTERS)
 #: How far beyond a range's end a run must be refused [relative].
 BEYOND = 1e-6
 
 
 def ends_plan() -> list[tuple[str, str, str, float | None, bool]]:
     """The runs of ``make ends``: every story chapter with each of its glider's parameters (05:
-    its own, rp.REFINED_PARAMETERS) at each end of the range its story holds for
-    (``rp.story_range`` at the chapter's defaults, the others at the report's values), and
+    its own, sr.REFINED_PARAMETERS) at each end of the range its story holds for
+    (``sr.story_range`` at the chapter's defaults, the others at the report's values), and
     just beyond each end (:data:`BEYOND`).  Each run is ``(chapter, parameter, "low"/"high",
     value, refused)``: ``refused`` when it lies beyond and must stop at the check, naming the
     parameter.  Where 05's range ends at the helper's own end, there is nothing beyond to
@@ -364,12 +365,12 @@ def ends_plan() -> list[tuple[str, str, str, float | None, bool]]:
         defaults = {key: parse_value(entry["default"]) for key, entry in
                     papermill.inspect_notebook(str(NOTEBOOKS / f"{name}.ipynb")).items()}
         if name in REFINED_CHAPTERS:
-            glider = rp.refined_sailplane(defaults)
-            accepted = {p.field: (p.low, p.high) for p in rp.RUN_VALUE_CHAPTERS[name]}
+            glider = sr.refined_sailplane(defaults)
+            accepted = {p.field: (p.low, p.high) for p in sr.RUN_VALUE_CHAPTERS[name]}
         else:
             glider = gh.Glider(**{p.field: defaults[p.field] for p in gh.PARAMETERS})
             accepted = {}
-        ranges = rp.story_range(glider, name, defaults)
+        ranges = sr.story_range(glider, name, defaults)
         for field, (low, high) in ranges.items():
             plan += [(name, field, "low", low, False), (name, field, "high", high, False)]
             below = low * (1 - BEYOND) if low > 0 else -BEYOND
