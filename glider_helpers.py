@@ -772,6 +772,10 @@ def _refuse_unevaluable(expressions: tuple[sp.ImmutableMatrix, ...], state: tupl
 SYMPY_SECONDS = 30.0
 
 
+#: How often [s] the alarm of a time limit is raised again once it has expired.
+TIME_LIMIT_REPEAT = 0.1
+
+
 class _TooLong(BaseException):
     """sympy did not finish in time (a BaseException: sympy's ``except Exception`` lets it by)."""
 
@@ -796,14 +800,23 @@ def _time_limit(seconds: float) -> Any:
         yield
         return
 
+    limiting = [True]
+
     def expire(*_: Any) -> None:
-        raise _TooLong(f"sympy's elimination did not finish in {seconds:g} s")
+        if limiting[0]:
+            raise _TooLong(f"sympy's elimination did not finish in {seconds:g} s")
 
     previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    # The alarm repeats: Python ignores what a handler raises inside a finaliser or a weakref
+    # callback that the garbage collector happens to be running ("Exception ignored in ..."),
+    # and a single alarm lost so let sympy run on without limit (a CI run hung 40 min).
+    signal.setitimer(signal.ITIMER_REAL, seconds, TIME_LIMIT_REPEAT)
     try:
         yield
     finally:
+        while limiting[0]:
+            with contextlib.suppress(_TooLong):  # an alarm before the flag falls is spent
+                limiting[0] = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
 

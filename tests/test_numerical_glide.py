@@ -153,3 +153,25 @@ def test_sympy_that_does_not_finish_in_time_hands_over_to_the_root_finder(tmp_pa
     weight = glider.m * glider.g  # lift and drag balance it
     assert math.hypot(glider.CL * V_eq**2, glider.CD * V_eq**2 + glider.K * V_eq**4) == \
         pytest.approx(weight, rel=1e-12)
+
+
+def test_a_time_limit_whose_first_alarm_is_swallowed_stops_the_block_all_the_same():
+    # Python ignores what a signal handler raises inside a finaliser the garbage collector
+    # runs; the limit must not depend on its first alarm (one lost so hung a CI run).
+    import signal
+
+    deadline = time.monotonic() + 5.0
+    with pytest.raises(gh._TooLong), gh._time_limit(0.05):
+        try:
+            while time.monotonic() < deadline:
+                pass
+        except gh._TooLong:
+            pass  # the first alarm, lost as a finaliser loses it
+        while time.monotonic() < deadline:
+            pass
+    assert time.monotonic() < deadline  # stopped by a later alarm, not by the deadline
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)  # and no alarm left behind
+    with gh._time_limit(5.0):
+        pass  # a block that ends in time: nothing raised, later or now
+    time.sleep(0.2)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
