@@ -277,7 +277,7 @@ def _sweep_run(name: str, parameters: dict[str, object], folder: Path) -> dict[s
             execute(notebook, output, parameters, folder / label)
             status = "ok"
     except Exception as exc:  # noqa: BLE001 -- a failed run is listed; the sweep goes on
-        status, error = "failed", " ".join(str(exc).split())[:300]
+        status, error = "failed", " ".join(why_it_stopped(exc).split())
     row: dict[str, object] = {"run": label, "notebook": name, "status": status, "error": error,
                               "seconds": round(time.perf_counter() - start, 1),
                               **{f"param {k}": v for k, v in parameters.items()}}
@@ -341,7 +341,7 @@ def command_cases(_words: list[str]) -> int:
 
 
 #: The chapters whose story has a documented range on their glider's parameters, and those
-#: whose range is on their own (reproduction.story_conditions, RUN_VALUE_CHAPTERS).
+#: whose range is on their own (story_range.story_conditions, sr.RUN_VALUE_CHAPTERS).
 STORY_CHAPTERS = ("01_data", "02_step_size", "03_simulation", "04_validation")
 REFINED_CHAPTERS = tuple(sr.RUN_VALUE_CHAPTERS)
 #: How far beyond a range's end a run must be refused [relative].
@@ -387,15 +387,9 @@ def _ends_run(name: str, field: str, value: float, refused: bool, folder: Path
     """One run of ``make ends``, in a worker: ran to its end, or (``refused``) stopped at the
     glider's check with a message naming ``field``."""
     row = _sweep_run(name, {field: value}, folder)
-    failed = folder / run_name(name, {field: value})
-    for notebook in failed.glob("*.FAILED.ipynb"):  # the kernel's own error, whole
-        for cell in nbformat.read(notebook, as_version=4).cells:
-            for output in cell.get("outputs", []):
-                if output.get("output_type") == "error":
-                    row["error"] = f"{output['ename']}: {output['evalue']}"
     if refused:
-        error = str(row["error"])
-        named = re.search(rf"\b{re.escape(field)}\b", error) and "ValueError" in error
+        error = str(row["error"]).partition(" raised ")[2]  # the kernel's error, not its cell
+        named = error.startswith("ValueError") and re.search(rf"\b{re.escape(field)}\b", error)
         row["status"] = "refused by name" if row["status"] == "failed" and named else (
             f"NOT refused by name ({row['status']})")
     return row
